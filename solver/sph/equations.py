@@ -14,25 +14,39 @@ body interact here; different bodies meet through :mod:`solver.sph.contact`.
 
 Artificial viscosity
 --------------------
-Three forms (``SPHParameters.av``); the default is the bulk viscosity:
+Three forms (``SPHParameters.av``); the default is ``"bulk"`` (docs/numerics.md has the
+measurements behind the choice):
 
 ``"bulk"``
-    A viscous pressure on the velocity divergence only, as hydrocodes apply theirs to the
-    volume change and not to shear [VNR1950]_ [Landshoff1955]_: q_i = rho_i h_i (c_q h_i d_i^2
+    The hydrocode treatment: a viscous pressure on the velocity divergence only, applied to the
+    volume change and not to shear [VNR1950]_ [Landshoff1955]_, q_i = rho_i h_i (c_q h_i d_i^2
     - c_l c_i d_i) for d_i = tr L_i < 0 (:func:`bulk_viscosity`, from the midpoint velocity
     gradient of the kinematic stage), entering the momentum sum as the pressure term
     (q_i/rho_i^2 + q_j/rho_j^2) and heating particle i by q_i/rho_i^2 sum_j m_j v_ij . grad_i W_ij
     (its share of the pair's work: momentum and energy exact). c_l = 3/10 alpha, c_q = 3/14 beta:
     in uniaxial strain (a plane shock) the continuum limit of the Monaghan pair sum is the
-    viscous stress -rho h (3/10 alpha c |d| + 3/14 beta h d^2), so the shock treatment of the
-    Monaghan AV with the same alpha, beta is kept while shear, rotation and any isochoric
-    (plastic) flow see none. Hydrocode element defaults (LS-DYNA Q1 = 1.5, Q2 = 0.06 on the
-    element length) were measured too: in SPH their small linear term leaves a post-shock
-    particle scatter of 5.6 % of u_p in the flyer plate (docs/numerics.md).
+    viscous stress -rho h (3/10 alpha c |d| + 3/14 beta h d^2), so the shock strength of the
+    Monaghan AV with the same alpha, beta is kept.
+    A divergence alone cannot see motion on the particle scale (a zig-zag mode has no kernel
+    divergence; Monaghan & Gingold 1983, J. Comput. Phys. 52, 374, found bulk viscosities in
+    SPH leave the shocked particles oscillating): measured here, q alone left a post-shock
+    scatter of 2.7 % of u_p in the flyer plate (Monaghan 0.4 %), and with the artificial
+    stress feeding on that motion a Taylor rod went unstable. So the Monaghan Pi_ij is kept for
+    the part of a pair's approach that the smooth flow does not explain: it acts on
+    min(|v_ij . x_ij|, |v_ij . x_ij - x_ij . D_ij . x_ij|) of an approaching pair, with D_ij the
+    mean of the two particles' midpoint strain rates. For any linear velocity field (shear,
+    rotation, uniform compression, which q covers) the remainder is zero, up to the lattice's
+    error in D (0.65 % in the interior: 0.65 MPa at 1e5 1/s in Al 6061 at 1 mm); particle-scale
+    motion and the unresolved jump of a shock keep their damping. Like the reconstruction of
+    the relative velocity to the pair's midpoint in [Rosswog2015]_, without a limiter since q
+    carries the smooth compression. Pi_ij is never larger than the Monaghan form's for the pair,
+    and acts only while the pair approaches, so it heats.
 ``"monaghan"``
     Pi_ij of [Monaghan1992]_ on every approaching pair, shear included.
 ``"balsara"``
-    Pi_ij (f_i + f_j)/2 with the switch of [Balsara1995]_ (:func:`balsara_factor`).
+    Pi_ij (f_i + f_j)/2 with the switch of [Balsara1995]_ (:func:`balsara_factor`): off in
+    simple shear and rotation, but on in irrotational shear (pure shear, the straining of plastic
+    flow) whenever |div v| is not small against |curl v|.
 
 References
 ----------
@@ -43,6 +57,8 @@ References
    shocks", Los Alamos report LA-1930 (1955).
 .. [Balsara1995] D. S. Balsara, "von Neumann stability analysis of smoothed particle
    hydrodynamics - suggestions for optimal algorithms", J. Comput. Phys. 121 (1995) 357.
+.. [Rosswog2015] S. Rosswog, "Boosting the accuracy of SPH techniques: Newtonian and
+   special-relativistic tests", MNRAS 448 (2015) 3628.
 .. [Libersky1993] L. D. Libersky et al., "High strain Lagrangian hydrodynamics", J. Comput.
    Phys. 109 (1993) 67.
 .. [Gray2001] J. P. Gray, J. J. Monaghan, R. P. Swift, "SPH elastic dynamics", CMAME 190 (2001)
@@ -396,7 +412,7 @@ def momentum_parameters(params) -> MomentumParameters:
 
 
 @njit(cache=True, parallel=True, error_model="numpy", fastmath=True)
-def momentum_rate(pairs, f, sigma, R, visc, prm, kid, nchunk=1):
+def momentum_rate(pairs, f, sigma, R, visc, rate, prm, kid, nchunk=1):
     """Acceleration in the symmetric stress form, with AV and artificial stress [Gray2001].
 
         dv_i/dt = sum_j m_j ( sigma_i/rho_i^2 + sigma_j/rho_j^2 + f_ij^n (R_i + R_j)
@@ -405,8 +421,10 @@ def momentum_rate(pairs, f, sigma, R, visc, prm, kid, nchunk=1):
     with dx = h_ij / h_factor the initial spacing, R from :func:`artificial_stress` (both
     ``sigma`` and ``R`` given for every row of ``f``, ghosts included) and ``prm`` the
     :class:`MomentumParameters`. The AV (module docstring) is Pi_ij for the Monaghan form,
-    Pi_ij (visc_i + visc_j)/2 for Balsara's (``visc`` = f), and Q_i = visc_i = q_i / rho_i^2 for
-    the bulk viscosity; ``visc`` (every row, ghosts included) is not read by the Monaghan form.
+    Pi_ij (visc_i + visc_j)/2 for Balsara's (``visc`` = f), and Q_i = visc_i = q_i / rho_i^2
+    with Pi_ij on the approach that the strain rates ``rate`` (n, 6) do not explain for the bulk
+    viscosity; ``visc`` and ``rate`` (every row, ghosts included) are read only by the forms
+    that use them.
     The bracket T_ij is symmetric in (i, j) and grad_j W_ji = -grad_i W_ij, so with a half
     neighbour list each pair adds m_j T.grad to i and -m_i T.grad to j: total momentum is
     conserved to round-off. Also returns the heating by the pair terms that are not stress
@@ -442,10 +460,23 @@ def momentum_rate(pairs, f, sigma, R, visc, prm, kid, nchunk=1):
                 gx, gy, gz = g * dx, g * dy, g * dz                       # grad_i W_ij
                 vx, vy, vz = v[i, 0] - v[j, 0], v[i, 1] - v[j, 1], v[i, 2] - v[j, 2]
                 qi = qj = 0.0
-                if av_form == AV_BULK:   # bulk viscosity: q_i / rho_i^2 as a pressure
-                    pi = 0.0
+                if av_form == AV_BULK:   # bulk viscosity: q_i / rho_i^2 as a pressure ...
                     qi = visc[i]
                     qj = visc[j]
+                    pi = 0.0
+                    vr = vx * dx + vy * dy + vz * dz
+                    if vr < 0.0:         # ... and Pi_ij on the approach the smooth flow lacks
+                        smooth = 0.5 * (
+                            (rate[i, 0] + rate[j, 0]) * dx * dx
+                            + (rate[i, 1] + rate[j, 1]) * dy * dy
+                            + (rate[i, 2] + rate[j, 2]) * dz * dz
+                            + 2.0 * ((rate[i, 3] + rate[j, 3]) * dx * dy
+                                     + (rate[i, 4] + rate[j, 4]) * dy * dz
+                                     + (rate[i, 5] + rate[j, 5]) * dz * dx))
+                        res = vr - smooth
+                        if res < 0.0:
+                            pi = _av_pi(max(vr, res), r2, hij, 0.5 * (c[i] + c[j]),
+                                        0.5 * (rho[i] + rho[j]), alpha, beta, eta2)
                 else:
                     pi = _av_pi(vx * dx + vy * dy + vz * dz, r2, hij, 0.5 * (c[i] + c[j]),
                                 0.5 * (rho[i] + rho[j]), alpha, beta, eta2)

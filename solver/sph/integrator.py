@@ -54,6 +54,7 @@ from .particles import Particles
 
 PHASES = ("neighbours", "forces", "material", "integration")
 _NO_VISC = np.zeros(0)  # the Monaghan form reads no per-particle AV state
+_NO_RATE = np.zeros((0, 6))
 
 
 @dataclass
@@ -219,8 +220,8 @@ class Solver:
         if v_end is not None:
             v_saved = p.v
             p.v = v_end
-        extra = {equations.AV_BULK: ("q_bulk",), equations.AV_BALSARA: ("balsara",)}.get(
-            self._av, ())
+        extra = {equations.AV_BULK: ("q_bulk", "strain_rate"),
+                 equations.AV_BALSARA: ("balsara",)}.get(self._av, ())
         gathered = self._gather(p, (*PairArrays._fields, "pressure", "S", *extra))
         nf = len(PairArrays._fields)
         arrays, (pressure, S), visc = gathered[:nf], gathered[nf:nf + 2], gathered[nf + 2:]
@@ -230,14 +231,15 @@ class Solver:
         pairs = NeighbourList(len(p), self._offsets, self._indices)
         sigma = equations.total_stress(pressure, S)
         R = equations.artificial_stress(sigma, f.rho, self.params.art_stress_eps)
+        rate = _NO_RATE
         if self._av == equations.AV_BULK:
-            visc = visc[0] / f.rho**2    # q / rho^2, the pressure term of the momentum sum
+            visc, rate = visc[0] / f.rho**2, visc[1]  # q / rho^2: the momentum sum's pressure
         elif self._av == equations.AV_BALSARA:
             visc = visc[0]
         else:
             visc = _NO_VISC
-        accel, diss, av = equations.momentum_rate(pairs, f, sigma, R, visc, self._momentum,
-                                                  self._kid, equations.n_chunks())
+        accel, diss, av = equations.momentum_rate(pairs, f, sigma, R, visc, rate,
+                                                  self._momentum, self._kid, equations.n_chunks())
         a_c, heat_c = contact.contact_rate(pairs, f, self._contact, equations.n_chunks())
         accel += a_c
         self.timings["forces"] += time.perf_counter() - t0
@@ -326,12 +328,15 @@ class Solver:
 
     def _update_viscosity(self, p: Particles, kin: KinematicRates) -> None:
         """The per-particle AV state the force stage reads: bulk q or Balsara's factor."""
+        t0 = time.perf_counter()
         if self._av == equations.AV_BULK:
             p.q_bulk = equations.bulk_viscosity(kin.L, p.rho, p.h, p.sound_speed,
                                                 self.params.alpha, self.params.beta)
+            p.strain_rate = kin.D
         elif self._av == equations.AV_BALSARA:
             p.balsara = equations.balsara_factor(kin.L, p.sound_speed, p.h,
                                                  self.params.balsara_eps)
+        self.timings["forces"] += time.perf_counter() - t0
 
     def _advance_energy(self, p, kin, forces, sigma_n, rho_mid, plastic, dt) -> None:
         t0 = time.perf_counter()

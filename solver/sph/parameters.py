@@ -24,16 +24,17 @@ class SPHParameters:
         the issue asks for; Liu & Liu 2003 recommend 1.2-1.5). The particles carry h; the solver
         uses h_factor to recover the spacing dx = h / h_factor (artificial stress, contact).
     av : str
-        Artificial-viscosity form (docs/numerics.md has the measurements behind the choice):
-        ``"bulk"`` (default), a bulk viscosity on the velocity divergence only, the pressure
-        q = rho h (3/14 beta h d^2 - 3/10 alpha c d) for d = div v < 0 (von Neumann & Richtmyer
-        1950 quadratic and Landshoff 1955 linear term, as hydrocodes apply theirs to the volume
-        change, with the coefficients that equal the Monaghan AV's in uniaxial strain): zero in
-        shear, rotation and isochoric plastic flow. ``"monaghan"``: the pair viscosity Pi_ij of
-        Monaghan 1992 on every approaching pair (it also resists shear: ~100 MPa at 1e5 1/s, 1 mm
-        spacing, in Al 6061). ``"balsara"``: Pi_ij times (f_i + f_j)/2 with Balsara's (1995, J.
-        Comput. Phys. 121, 357) f = |div v| / (|div v| + |curl v| + eps c/h): off in simple shear,
-        but on in irrotational shear with any compression.
+        Artificial-viscosity form (:mod:`solver.sph.equations`; docs/numerics.md has the
+        measurements behind the choice): ``"bulk"`` (default), the hydrocodes' viscosity on the
+        volume change, q = rho h (3/14 beta h d^2 - 3/10 alpha c d) for d = div v < 0 (von
+        Neumann & Richtmyer 1950 quadratic and Landshoff 1955 linear term, with the coefficients
+        that equal the Monaghan AV's in uniaxial strain), plus the Monaghan pair viscosity on
+        the part of a pair's approach that the smooth strain rate does not explain (particle-
+        scale motion): no resistance to shear or rotation. ``"monaghan"``: Pi_ij of Monaghan 1992
+        on every approaching pair (it also resists shear: 101 MPa at 1e5 1/s, 1 mm spacing, in
+        Al 6061). ``"balsara"``: Pi_ij times (f_i + f_j)/2 with Balsara's (1995, J. Comput. Phys.
+        121, 357) f = |div v| / (|div v| + |curl v| + eps c/h): off in simple shear, on in
+        irrotational shear with any compression.
     alpha, beta : float
         Linear and quadratic coefficients of the artificial viscosity (defaults 1.0 and 2.0:
         Monaghan 1992, "Smoothed particle hydrodynamics", ARA&A 30, 543, the standard shock

@@ -32,6 +32,7 @@ FIELDS: dict[str, tuple[tuple[int, ...], type]] = {
     "failure_release": ((), np.float64),  # shear energy released by failure (S -> 0) [J/kg]
     "q_bulk": ((), np.float64),        # bulk-viscosity pressure of the last step (av "bulk") [Pa]
     "balsara": ((), np.float64),       # Balsara factor of the last step (av "balsara") [-]
+    "strain_rate": ((6,), np.float64),  # midpoint strain rate of the last step (av "bulk") [1/s]
     "mat": ((), np.int32),             # row of the packed material table
     "body": ((), np.int32),            # body id; different bodies meet only through contact
     "fixed": ((), np.bool_),           # clamped: velocity zero, not integrated

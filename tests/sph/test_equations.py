@@ -75,7 +75,8 @@ def test_av_heats_exactly_what_it_takes_from_kinetic_energy():
     z = np.zeros((len(p), 6))
     p.sound_speed = np.full(len(p), 5000.0)
     prm = eq.MomentumParameters(1.0, 2.0, 0.01, 1.3, 4.0)
-    a, diss, av = eq.momentum_rate(pairs, pair_arrays(p), z, z, np.zeros(0), prm, 0, 1)
+    a, diss, av = eq.momentum_rate(pairs, pair_arrays(p), z, z, np.zeros(0), np.zeros((0, 6)),
+                                   prm, 0, 1)
     power = (p.m[:, None] * p.v * a).sum()
     assert power < 0.0
     assert abs(power + (p.m * av).sum()) < 1e-9 * abs(power)
@@ -97,7 +98,7 @@ def test_chunked_accumulation_equals_serial():
         L1 = eq.velocity_gradient(*args, np.zeros((0, 3, 3)), False, kid, 1)
         L5 = eq.velocity_gradient(*args, np.zeros((0, 3, 3)), False, kid, 5)
         assert np.allclose(L1, L5, rtol=0, atol=1e-12 * np.abs(L1).max())
-        m1 = eq.momentum_rate(*args, sigma, R, np.zeros(0), prm, kid, 1)
-        m5 = eq.momentum_rate(*args, sigma, R, np.zeros(0), prm, kid, 5)
+        m1 = eq.momentum_rate(*args, sigma, R, np.zeros(0), np.zeros((0, 6)), prm, kid, 1)
+        m5 = eq.momentum_rate(*args, sigma, R, np.zeros(0), np.zeros((0, 6)), prm, kid, 5)
         for a, b in zip(m1, m5, strict=True):
             assert np.allclose(a, b, rtol=0, atol=1e-12 * np.abs(a).max())

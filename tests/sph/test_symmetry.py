@@ -54,6 +54,10 @@ def test_mirror_ghosts_reflect_velocity_and_shear_and_reject_wrong_side():
     assert np.allclose(f["S"][xonly], (1.0, 2.0, -3.0, -4.0, 5.0, -6.0))   # xy, zx flip
     assert np.allclose(f["v"][corner], (-1.0, -2.0, 3.0))
     assert np.allclose(f["S"][corner], (1.0, 2.0, -3.0, 4.0, -5.0, -6.0))  # xy twice
+    p.strain_rate[:] = (1.0, 2.0, -3.0, 4.0, 5.0, 6.0)   # a symmetric tensor like S
+    f = g.fill(p)
+    assert np.allclose(f["strain_rate"][xonly], (1.0, 2.0, -3.0, -4.0, 5.0, -6.0))
+    assert np.allclose(f["strain_rate"][corner], (1.0, 2.0, -3.0, 4.0, -5.0, -6.0))
     with pytest.raises(ValueError):
         p.x[0, 0] = -1e-4
         g.check_side(p.x)
