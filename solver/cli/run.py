@@ -4,10 +4,12 @@ Flags override the case file; with no file they override the defaults (the paper
 
     python -m solver run solver/data/cases/paper_3_7.toml --spacing-mm 2 --plate-mm 30 --quarter
     python -m solver run --ceramic-mm 3 --backing-mm 7 --v0 675 --spacing-mm 1.0 --json
+    python -m solver run --layer Al6061-T651:12.7 --nose ogive --nose-crh 3 --length-mm 40 ...
 
 Progress goes to stderr (``--quiet`` turns it off); the summary goes to stdout, as text or, with
 ``--json``, as one JSON object (NaN becomes null). Exit codes: 0 done, 2 a bad case or output
-file (one ``error:`` line), 1 a run that went unstable (time step collapsed).
+file, or a run that went unstable (its time step collapsed, :class:`solver.run.TimeStepCollapse`):
+one ``error:`` line on stderr.
 
 Domain-decomposed runs and restarts (``docs/parallel.md``)::
 
@@ -15,20 +17,20 @@ Domain-decomposed runs and restarts (``docs/parallel.md``)::
     python -m solver run --restart runs/NAME.h5          # continue from the last snapshot
 
 Under an MPI launcher every rank runs the command, only rank 0 prints. Every run goes through
-the decomposition layer (also on one rank), so its snapshots carry the particle ids a restart
-needs.
+the same time loop (:func:`solver.run.run_case`, also on one rank), so its snapshots carry the
+particle ids a restart needs.
 """
 
 from __future__ import annotations
 
 import argparse
-import importlib.util
 import json
 import math
 import sys
 from pathlib import Path
 
 from solver.cli import UsageError
+from solver.ranks import rank_of, size_of
 
 #: the case flags every SPH command shares (``run``, ``sweep``, ``convergence``, ``bench``):
 #: flag -> (argparse dest, case override name of :func:`solver.config.load_case`, type, help)
@@ -44,6 +46,20 @@ SHARED_FLAGS = {
     "--backing": ("backing", "backing_material", str, "backing material name"),
 }
 
+#: the projectile's and the target's general flags of ``run`` (not passed on by ``sweep``):
+#: flag -> (argparse dest, case override name, type, help)
+GENERAL_FLAGS = {
+    "--nose": ("nose", "nose", str, "nose shape: flat, hemispherical, ogive, conical"),
+    "--nose-crh": ("nose_crh", "nose_crh", float, "an ogive nose's calibre-radius-head"),
+    "--nose-half-angle-deg": ("nose_half_angle_deg", "nose_half_angle_deg", float,
+                              "a conical nose's half-angle (degrees)"),
+    "--obliquity-deg": ("obliquity_deg", "obliquity_deg", float,
+                        "angle of the flight path from the target normal (degrees; full model)"),
+    "--yaw-deg": ("yaw_deg", "yaw_deg", float,
+                  "angle of the projectile's axis from its flight path (degrees; full model)"),
+    "--edge": ("edge", "edge", str, "the plate's edge: clamped or free"),
+}
+
 #: flag dest -> case override name, for every case flag of ``run``
 _FLAG_OVERRIDES = {
     "ceramic_mm": "ceramic_mm",
@@ -51,6 +67,7 @@ _FLAG_OVERRIDES = {
     "v0": "v0",
     "spacing_mm": "spacing_mm",
     **{dest: key for dest, key, _type, _help in SHARED_FLAGS.values()},
+    **{dest: key for dest, key, _type, _help in GENERAL_FLAGS.values()},
 }
 
 
@@ -87,6 +104,25 @@ def sph_param(text: str) -> tuple[str, object]:
         return name, raw
 
 
+def layer_spec(text: str) -> dict:
+    """Parse ``MATERIAL:THICKNESS_MM[:bonded|:contact]`` for ``--layer``."""
+    parts = [t.strip() for t in text.split(":")]
+    if len(parts) not in (2, 3) or not parts[0]:
+        raise argparse.ArgumentTypeError(
+            f"expected MATERIAL:THICKNESS_MM[:bonded|:contact], got {text!r}")
+    try:
+        thickness = float(parts[1])
+    except ValueError:
+        raise argparse.ArgumentTypeError(
+            f"expected a thickness in mm after the material, got {parts[1]!r} in {text!r}"
+        ) from None
+    joint = parts[2].lower() if len(parts) == 3 else "bonded"
+    if joint not in ("bonded", "contact"):
+        raise argparse.ArgumentTypeError(
+            f"a layer is 'bonded' to the one above or in 'contact' with it, got {parts[2]!r}")
+    return {"material": parts[0], "thickness_mm": thickness, "bonded": joint == "bonded"}
+
+
 def add_case_flags(p: argparse.ArgumentParser) -> None:
     """The case file and every case flag (what :func:`case_from_args` reads)."""
     p.add_argument("case", nargs="?", help="case file (TOML); defaults: the paper's 3/7 mm case")
@@ -96,6 +132,12 @@ def add_case_flags(p: argparse.ArgumentParser) -> None:
     g.add_argument("--v0", type=float, help="impact speed (m/s)")
     g.add_argument("--spacing-mm", type=float, help="particle spacing (mm)")
     add_shared_flags(g)
+    for flag, (dest, _key, kind, text) in GENERAL_FLAGS.items():
+        g.add_argument(flag, dest=dest, type=kind, help=text)
+    g.add_argument("--layer", dest="layers", type=layer_spec, action="append", default=None,
+                   metavar="MATERIAL:MM[:contact]",
+                   help="a target layer, strike face first (repeatable; replaces the "
+                        "ceramic/backing shorthand): bonded to the layer above, or in contact")
     g.add_argument("--sph", type=sph_param, action="append", default=[], metavar="NAME=VALUE",
                    help="an SPH numerical parameter (repeatable)")
 
@@ -129,6 +171,7 @@ def case_from_args(args):
     overrides = {case_key: getattr(args, dest) for dest, case_key in _FLAG_OVERRIDES.items()}
     overrides["quarter"] = args.quarter
     overrides["stop_when_settled"] = args.stop_when_settled
+    overrides["layers"] = getattr(args, "layers", None)
     for name, value in args.sph:
         overrides[f"sph.{name}"] = value
     return load_case(args.case, overrides)
@@ -140,13 +183,11 @@ def open_writer(args, case, comm=None):
     Raises
     ------
     UsageError
-        Without :mod:`solver.io.writer`, or when the file cannot be created (it exists and
-        ``--overwrite`` was not given, the folder is missing or not writable).
+        When the file cannot be created (it exists and ``--overwrite`` was not given, the folder
+        is missing or not writable).
     """
     if not args.out:
         return None
-    if importlib.util.find_spec("solver.io.writer") is None:
-        raise UsageError("--out needs the HDF5 writer (solver.io.writer), which is not available")
     from solver.io import RunFileError, RunWriter
     from solver.materials import get_material, material_as_dict
 
@@ -154,7 +195,7 @@ def open_writer(args, case, comm=None):
         writer = RunWriter(args.out, comm, overwrite=args.overwrite)
     except RunFileError as exc:
         raise UsageError(str(exc)) from None
-    names = {case.projectile.material, case.target.ceramic, case.target.backing}
+    names = {case.projectile.material, *(layer.material for layer in case.target.stack)}
     writer.write_metadata(case.to_dict(), {n: material_as_dict(get_material(n)) for n in names},
                           extra={"case_toml": case.to_toml(), "case_name": case.name})
     return writer
@@ -162,7 +203,7 @@ def open_writer(args, case, comm=None):
 
 def _case_flags_given(args) -> bool:
     return (args.case is not None or args.sph or args.quarter is not None
-            or args.stop_when_settled is not None
+            or args.stop_when_settled is not None or getattr(args, "layers", None)
             or any(getattr(args, dest) is not None for dest in _FLAG_OVERRIDES))
 
 
@@ -199,7 +240,7 @@ def open_restart(args, comm=None, case_only: bool = False):
                                 source=str(args.restart))
         if case_only:
             return case, None, None, None
-        if size_of_comm(comm) > 1:
+        if size_of(comm) > 1:
             comm.Barrier()  # every rank has read the file before the writer cuts it
         writer, state = RunWriter.resume(args.restart, comm)
     except FileNotFoundError as exc:
@@ -207,11 +248,6 @@ def open_restart(args, comm=None, case_only: bool = False):
     except (RunFileError, CorruptRunError, KeyError) as exc:
         raise UsageError(f"cannot restart {args.restart}: {exc}") from None
     return case, writer, state, series
-
-
-def size_of_comm(comm) -> int:
-    """Ranks of ``comm`` (1 for None)."""
-    return 1 if comm is None else comm.Get_size()
 
 
 def _jsonable(summary: dict) -> dict:
@@ -234,12 +270,13 @@ def format_summary(summary: dict) -> str:
 def run(args) -> int:
     """Validate the case, run it, print the summary; returns the exit code.
 
-    Under ``mpirun -n N`` (N > 1) every rank runs this; the ranks share the work through the
-    decomposition layer, and only rank 0 prints. An error that every rank sees (a bad case, an
-    output file that cannot be written, an unstable run) is reported once with its exit code;
-    any other error on one rank aborts all ranks (``MPI_Abort``), so none is left waiting.
+    Under ``mpirun -n N`` (N > 1) every rank runs this; the ranks share the work through their
+    MPI domains (:class:`solver.parallel.MPIDomain`), and only rank 0 prints. An error that
+    every rank sees (a bad case, an output file that cannot be written, an unstable run) is
+    reported once with its exit code; any other error on one rank aborts all ranks
+    (``MPI_Abort``), so none is left waiting.
     """
-    from solver.parallel.driver import world_comm
+    from solver.parallel.comm import world_comm
 
     comm = world_comm()
     if comm is None:
@@ -274,7 +311,7 @@ def _abort(comm) -> None:
 
 def _run(args, comm, stage: dict) -> int:
     """The command on this rank; ``stage["running"]`` is set once the time loop may start."""
-    rank = 0 if comm is None else comm.Get_rank()
+    rank = rank_of(comm)
     if args.print_case:
         case = open_restart(args, comm, case_only=True)[0] if args.restart else case_from_args(args)
         if rank == 0:
@@ -285,17 +322,17 @@ def _run(args, comm, stage: dict) -> int:
     else:
         case, state, series = case_from_args(args), None, None
         writer = open_writer(args, case, comm)
-    from solver.run import run_case
+    from solver.run import TimeStepCollapse, run_case
 
     stage["running"] = True
     run_kwargs = dict(progress=not args.quiet, comm=comm, restart=state, restart_series=series)
     if writer is None:
         try:
             summary = run_case(case, **run_kwargs).to_dict()
-        except FloatingPointError as exc:
+        except TimeStepCollapse as exc:  # the same on every rank: reported once, no abort
             if rank == 0:
                 print(f"error: {exc}", file=sys.stderr)
-            return 1
+            return 2
     else:
         from solver.io import RunFileError
 
@@ -305,11 +342,11 @@ def _run(args, comm, stage: dict) -> int:
         except RunFileError as exc:
             writer.finish(status="failed", error=str(exc))
             raise UsageError(f"{exc} (the snapshots written before are intact)") from None
-        except FloatingPointError as exc:
+        except TimeStepCollapse as exc:
             writer.finish(status="failed", error=str(exc))
             if rank == 0:
                 print(f"error: {exc}", file=sys.stderr)
-            return 1
+            return 2
         except BaseException as exc:
             if comm is None:  # under MPI the caller aborts every rank: no collective finish
                 writer.finish(status="failed", error=f"{type(exc).__name__}: {exc}")
