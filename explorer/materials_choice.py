@@ -1,13 +1,15 @@
 """Material choices of the analytical view, taken from :mod:`solver.materials` when present.
 
 The analytical models need a ceramic's density and a backing metal's density, ultimate tensile
-strength and failure strain. When the materials library is importable, its ceramics and metals
-are offered by name; otherwise (or for a name it lacks) the paper's two target materials from
+strength and failure strain. When the materials library is importable, its ceramics and the
+metals with a finite UTS and elongation are offered by name (a metal given for the SPH solver
+alone, with NaN there, is left out); otherwise (or for a name it lacks) the paper's two target materials from
 :func:`solver.analytic.paper_target` are the only choice, so the view works either way.
 """
 
 from __future__ import annotations
 
+import math
 from functools import lru_cache
 
 #: names used when the materials library is absent: the paper's tables 1-2
@@ -60,9 +62,18 @@ def ceramic_names() -> list[str]:
     return names if names else [PAPER_CERAMIC]
 
 
+def _has_backing_data(name: str) -> bool:
+    """Whether a metal has the finite UTS and failure strain the backing models need."""
+    m = _library()[0](name)
+    return all(math.isfinite(float(getattr(m, key, math.nan)))
+               for key in ("ultimate_strength", "failure_strain"))
+
+
 def backing_names() -> list[str]:
-    """Backing (metal) names on offer, the default first."""
-    names = [n for n in _names_of_kind("metal") if "4340" not in n.lower()]
+    """Backing (metal) names on offer, the default first: metals with a finite UTS and
+    elongation (the projectile steel left out)."""
+    names = [n for n in _names_of_kind("metal")
+             if "4340" not in n.lower() and _has_backing_data(n)]
     return names if names else [PAPER_BACKING]
 
 

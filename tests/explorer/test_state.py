@@ -3,6 +3,7 @@
 import numpy as np
 import pytest
 
+from explorer import materials_choice as mc
 from explorer.state import AnalyticalState
 from solver.analytic import design_sweep, evaluate, paper_projectile, paper_target
 from solver.paper import paper_table
@@ -175,3 +176,19 @@ def test_materials_from_the_library_reach_the_models():
     assert s.areal_density == pytest.approx(c.density * 3e-3 + b.density * 7e-3)
     with pytest.raises(ValueError, match="ceramic must be one of"):
         s.update(ceramic="Unobtainium")
+
+
+def test_backings_on_offer_have_the_models_data():
+    from solver.materials import get_material, material_names
+
+    offered = mc.backing_names()
+    assert "OFHC-Cu" not in offered and "Armco-iron" not in offered  # NaN UTS / elongation
+    for name in offered:
+        props = mc.backing_properties(name)
+        assert np.isfinite(props["uts"]) and np.isfinite(props["failure_strain"])
+    usable = [n for n in material_names() if get_material(n).kind == "metal"
+              and "4340" not in n and np.isfinite(get_material(n).ultimate_strength)
+              and np.isfinite(get_material(n).failure_strain)]
+    assert sorted(offered) == sorted(usable)
+    with pytest.raises(ValueError, match="backing must be one of"):
+        AnalyticalState(backing="OFHC-Cu")
