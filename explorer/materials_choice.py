@@ -3,8 +3,9 @@
 The analytical models need a ceramic's density and a backing metal's density, ultimate tensile
 strength and failure strain. When the materials library is importable, its ceramics and the
 metals with a finite UTS and elongation are offered by name (a metal given for the SPH solver
-alone, with NaN there, is left out); otherwise (or for a name it lacks) the paper's two target materials from
-:func:`solver.analytic.paper_target` are the only choice, so the view works either way.
+alone, with NaN there, is left out); otherwise (or for a name it lacks) the paper's two target
+materials from :func:`solver.analytic.paper_target` are the only choice, so the view works
+either way.
 """
 
 from __future__ import annotations
@@ -70,8 +71,10 @@ def _has_backing_data(name: str) -> bool:
 
 
 def backing_names() -> list[str]:
-    """Backing (metal) names on offer, the default first: metals with a finite UTS and
-    elongation (the projectile steel left out)."""
+    """Backing (metal) names on offer, the default first.
+
+    Metals with a finite UTS and elongation, the projectile steel left out.
+    """
     names = [n for n in _names_of_kind("metal")
              if "4340" not in n.lower() and _has_backing_data(n)]
     return names if names else [PAPER_BACKING]
