@@ -65,7 +65,8 @@ def _first(mapping: dict, *keys, default=None):
     return default
 
 
-def _number(value) -> float | None:
+def finite_number(value) -> float | None:
+    """``value`` as a float, None when it is not a finite number."""
     try:
         value = float(value)
     except (TypeError, ValueError):
@@ -94,16 +95,16 @@ def case_summary(case: dict) -> dict:
     run = case.get("run", {}) or {}
 
     def mm(table, edge_key, si_key):
-        edge = _number(_first(table, edge_key))
+        edge = finite_number(_first(table, edge_key))
         if edge is not None:
             return edge
-        si = _number(_first(table, si_key))
+        si = finite_number(_first(table, si_key))
         return None if si is None else si * 1e3
 
     return {
         "h1_mm": mm(target, "ceramic_mm", "h1"),
         "h2_mm": mm(target, "backing_mm", "h2"),
-        "v0": _number(_first(proj, "v0")),
+        "v0": finite_number(_first(proj, "v0")),
         "spacing_mm": mm(res, "spacing_mm", "spacing"),
         "quarter": bool(_first(run, "quarter", default=False)),
         "name": case.get("name"),
@@ -117,18 +118,19 @@ def run_summary(summary: dict) -> dict:
     (``cone_radius_mm``, ``penetration_time_us``); None where absent or not finite.
     """
     summary = summary if isinstance(summary, dict) else {}
-    cone = _number(_first(summary, "cone_radius_mm"))
+    cone = finite_number(_first(summary, "cone_radius_mm"))
     if cone is None:
-        si = _number(_first(summary, "cone_radius"))
+        si = finite_number(_first(summary, "cone_radius"))
         cone = None if si is None else si * 1e3
-    t_pen = _number(_first(summary, "penetration_time_us"))
+    t_pen = finite_number(_first(summary, "penetration_time_us"))
     if t_pen is None:
-        si = _number(_first(summary, "penetration_time", "penetration_time_s"))
+        si = finite_number(_first(summary, "penetration_time", "penetration_time_s"))
         t_pen = None if si is None else si * 1e6
     return {
-        "v_r": _number(_first(summary, "v_r", "residual_velocity")),
+        "v_r": finite_number(_first(summary, "v_r", "residual_velocity")),
         "cone_radius_mm": cone,
-        "e_abs_j": _number(_first(summary, "e_abs_j", "absorbed_energy_j", "absorbed_energy")),
+        "e_abs_j": finite_number(_first(summary, "e_abs_j", "absorbed_energy_j",
+                                        "absorbed_energy")),
         "penetration_time_us": t_pen,
     }
 

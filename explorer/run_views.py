@@ -537,7 +537,8 @@ class SPHView(pn.viewable.Viewer):
         if self.analytical is None:
             return
         points = [{"name": e.name, "v0": e.case.get("v0"), "h1_mm": e.case.get("h1_mm"),
-                   "h2_mm": e.case.get("h2_mm"), **e.summary}
+                   "h2_mm": e.case.get("h2_mm"), "spacing_mm": e.case.get("spacing_mm"),
+                   **e.summary}
                   for e in entries if e.status == "finished"]
         self.analytical.show_sph_points(points)
 

@@ -29,6 +29,12 @@ from explorer import materials_choice as mc
 #: the paper's two models, shown side by side (keys of ``solver.analytic.MODELS``)
 SHOWN_MODELS = ("florence", "modified")
 
+#: model variants that can be switched on beside them
+VARIANTS = ("florence-eq3", "consistent")
+
+#: suffix of a curve key for the momentum form of Recht-Ipson (``"modified+momentum"``)
+MOMENTUM_SUFFIX = "+momentum"
+
 #: constraint names: which quantity stays fixed when h1 moves
 CONSTRAINTS = ("thickness", "areal_density", "free")
 
@@ -56,6 +62,21 @@ PAPER_CASE_TOLERANCE_MM = 0.05
 
 
 @lru_cache(maxsize=8)
+def _checked_variants(variants) -> tuple[str, ...]:
+    unknown = set(variants) - set(VARIANTS)
+    if unknown:
+        raise ValueError(f"variants must be among {VARIANTS}, got {sorted(unknown)}")
+    return tuple(v for v in VARIANTS if v in variants)
+
+
+def _header_value(value) -> str:
+    if isinstance(value, float):
+        return f"{value:.6g}"
+    if isinstance(value, tuple):
+        return "|".join(value)
+    return str(value)
+
+
 def _paper_table(number: int) -> dict:
     from solver.paper import paper_table
 
@@ -68,18 +89,25 @@ class AnalyticalResult:
 
     Attributes
     ----------
+    models : tuple of str
+        The curve keys shown: the paper's two models, the variants switched on, and with the
+        momentum form each of those as ``model + MOMENTUM_SUFFIX``.
     readouts : dict
-        model -> {theta_deg, cone_radius_mm, v_bl, v_r, e_abs_j} at the chosen V0 (deg, mm,
+        curve key -> {theta_deg, cone_radius_mm, v_bl, v_r, e_abs_j} at the chosen V0 (deg, mm,
         m/s, m/s, J).
     v0_grid : ndarray
         Impact velocities of the curves (m/s).
     curves : dict
-        model -> {"v_r": m/s, "cone_radius_mm": mm, "e_abs_j": J, "theta_deg": deg} arrays on
-        ``v0_grid``.
+        curve key -> {"v_r": m/s, "cone_radius_mm": mm, "e_abs_j": J, "theta_deg": deg} arrays
+        on ``v0_grid``.
+    v_r_bounds : dict
+        The momentum bound on V_r (m/s) on ``v0_grid``: ``"backing_plug"``, ``"stack_plug"``
+        (:func:`explorer.sph_points.momentum_bounds`).
     sweep_h1_mm, sweep_h2_mm : ndarray
         Ceramic and backing thickness of the design sweep (mm).
     sweep_v_bl : dict
-        model -> ballistic limit along the sweep (m/s).
+        model -> ballistic limit along the sweep (m/s), for the paper's models and the variants
+        shown.
     sweep_optimum : dict
         model -> (h1_mm, h2_mm, v_bl) of the highest ballistic limit.
     sweep_constraint : str
@@ -94,9 +122,11 @@ class AnalyticalResult:
         The table that downloads as CSV: both models on ``v0_grid``.
     """
 
+    models: tuple
     readouts: dict
     v0_grid: np.ndarray
     curves: dict
+    v_r_bounds: dict
     sweep_h1_mm: np.ndarray
     sweep_h2_mm: np.ndarray
     sweep_v_bl: dict
@@ -124,6 +154,10 @@ class AnalyticalState:
     ceramic, backing : str or None
         Material names from :func:`explorer.materials_choice.ceramic_names` /
         :func:`~explorer.materials_choice.backing_names`; None takes the paper's.
+    variants : tuple of str
+        Model variants shown beside the paper's two (from :data:`VARIANTS`).
+    momentum : bool
+        Also show the momentum form of Recht-Ipson of every shown model.
     v0_range : (float, float)
         Range of the velocity curves (m/s).
     n_curve : int
@@ -145,6 +179,8 @@ class AnalyticalState:
         mass_g: float | None = None,
         ceramic: str | None = None,
         backing: str | None = None,
+        variants: tuple[str, ...] = (),
+        momentum: bool = False,
         v0_range: tuple[float, float] = (100.0, 1100.0),
         n_curve: int = 201,
     ):
@@ -161,6 +197,8 @@ class AnalyticalState:
         self.mass_g = float(p.mass * 1e3 if mass_g is None else mass_g)
         self.ceramic = ceramic or mc.default_ceramic()
         self.backing = backing or mc.default_backing()
+        self.variants = _checked_variants(variants)
+        self.momentum = bool(momentum)
         self.v0_range = (float(v0_range[0]), float(v0_range[1]))
         self.n_curve = int(n_curve)
         self._sweeps: dict = {}
@@ -182,6 +220,8 @@ class AnalyticalState:
             "mass_g": self.mass_g,
             "ceramic": self.ceramic,
             "backing": self.backing,
+            "variants": self.variants,
+            "momentum": self.momentum,
         }
 
     def update(self, **changes) -> AnalyticalResult:
@@ -226,6 +266,10 @@ class AnalyticalState:
         for key in ("v0", "diameter_mm", "mass_g"):
             if key in changes:
                 setattr(self, key, float(changes[key]))
+        if "variants" in changes:
+            self.variants = _checked_variants(changes["variants"])
+        if "momentum" in changes:
+            self.momentum = bool(changes["momentum"])
         if "ceramic" in changes or "backing" in changes:
             self.ceramic = changes.get("ceramic", self.ceramic)
             self.backing = changes.get("backing", self.backing)
@@ -268,6 +312,15 @@ class AnalyticalState:
                 f"choose a smaller ceramic thickness"
             )
 
+    def models(self) -> tuple[str, ...]:
+        """The analytical models shown: the paper's two, then the variants switched on."""
+        return SHOWN_MODELS + tuple(v for v in VARIANTS if v in self.variants)
+
+    def curve_keys(self) -> tuple[str, ...]:
+        """The curves shown: :meth:`models`, then their momentum forms when switched on."""
+        models = self.models()
+        return models + (tuple(m + MOMENTUM_SUFFIX for m in models) if self.momentum else ())
+
     def _areal_density(self, h1_mm: float, h2_mm: float) -> float:
         rho_c = mc.ceramic_properties(self.ceramic)["density"]
         rho_b = mc.backing_properties(self.backing)["density"]
@@ -304,61 +357,78 @@ class AnalyticalState:
 
     # ------------------------------------------------------------------------------- results
     def compute(self) -> AnalyticalResult:
-        """Evaluate both models for the current inputs (no caching; ~ms)."""
-        from solver.analytic import design_sweep, evaluate
+        """Evaluate the shown models for the current inputs (the sweep cached; ~ms)."""
+        from explorer.sph_points import momentum_bounds
 
         target, proj = self.target(), self.projectile()
         grid = self.v0_grid()
-        v0_all = np.append(grid, self.v0)
         readouts, curves, records = {}, {}, []
-        for model in SHOWN_MODELS:
-            r = evaluate(model, target, proj, v0_all)
-            values = {
-                "theta_deg": np.degrees(np.asarray(r.theta, dtype=float)),
-                "cone_radius_mm": np.asarray(r.cone_radius, dtype=float) * 1e3,
-                "v_bl": np.broadcast_to(np.asarray(r.v_bl, dtype=float), v0_all.shape),
-                "v_r": np.asarray(r.v_r, dtype=float),
-                "e_abs_j": np.asarray(r.e_abs, dtype=float),
-            }
-            readouts[model] = {key: float(values[key][-1]) for key in READOUT_FIELDS}
-            curves[model] = {key: np.array(values[key][:-1]) for key in READOUT_FIELDS}
+        for key in self.curve_keys():
+            values = self._evaluate(key, target, proj, np.append(grid, self.v0))
+            readouts[key] = {name: float(values[name][-1]) for name in READOUT_FIELDS}
+            curves[key] = {name: np.array(values[name][:-1]) for name in READOUT_FIELDS}
             records.extend(
-                {"model": model, "v0": float(v), **{k: float(values[k][i]) for k in READOUT_FIELDS}}
+                {"model": key, "v0": float(v), **{k: float(values[k][i]) for k in READOUT_FIELDS}}
                 for i, v in enumerate(grid)
             )
-        sweep_constraint = "areal_density" if self.constraint == "areal_density" else "thickness"
-        kept = target.areal_density if sweep_constraint == "areal_density" else (
-            target.total_thickness)
-        # the sweep depends on the kept quantity, not on where h1 sits along it: cache it, so a
-        # thickness-slider move under a constraint costs only the velocity curves
-        key = (sweep_constraint, round(kept, 9), self.v0, self.ceramic, self.backing,
-               self.diameter_mm, self.mass_g)
-        sweep = self._sweeps.get(key)
-        if sweep is None:
-            sweep = design_sweep(
-                target, proj, constraint=sweep_constraint, v0=self.v0, models=SHOWN_MODELS
-            )
-            if len(self._sweeps) >= 64:
-                self._sweeps.pop(next(iter(self._sweeps)))
-            self._sweeps[key] = sweep
-        optimum = {
-            m: (float(sweep.optimum[m][0]) * 1e3, float(sweep.optimum[m][1]) * 1e3,
-                float(sweep.optimum[m][2]))
-            for m in SHOWN_MODELS
-        }
+        sweep = self._sweep(target, proj)
+        models = self.models()
+        optimum = {m: (float(sweep.optimum[m][0]) * 1e3, float(sweep.optimum[m][1]) * 1e3,
+                       float(sweep.optimum[m][2])) for m in models}
         return AnalyticalResult(
+            models=self.curve_keys(),
             readouts=readouts,
             v0_grid=grid,
             curves=curves,
+            v_r_bounds=momentum_bounds(target, proj, grid),
             sweep_h1_mm=np.asarray(sweep.h1, dtype=float) * 1e3,
             sweep_h2_mm=np.asarray(sweep.h2, dtype=float) * 1e3,
-            sweep_v_bl={m: np.asarray(sweep.v_bl[m], dtype=float) for m in SHOWN_MODELS},
+            sweep_v_bl={m: np.asarray(sweep.v_bl[m], dtype=float) for m in models},
             sweep_optimum=optimum,
-            sweep_constraint=sweep_constraint,
+            sweep_constraint=self._sweep_constraint(),
             paper=self._paper_points(),
             geometry=self._geometry(proj),
             records=records,
         )
+
+    @staticmethod
+    def _evaluate(key: str, target, proj, v0) -> dict:
+        """One curve key's read-out quantities at speeds ``v0`` (edge units)."""
+        from solver.analytic import evaluate
+
+        model = key.removesuffix(MOMENTUM_SUFFIX)
+        r = evaluate(model, target, proj, v0, momentum=key.endswith(MOMENTUM_SUFFIX))
+        return {
+            "theta_deg": np.degrees(np.asarray(r.theta, dtype=float)),
+            "cone_radius_mm": np.asarray(r.cone_radius, dtype=float) * 1e3,
+            "v_bl": np.broadcast_to(np.asarray(r.v_bl, dtype=float), np.shape(v0)),
+            "v_r": np.asarray(r.v_r, dtype=float),
+            "e_abs_j": np.asarray(r.e_abs, dtype=float),
+        }
+
+    def _sweep_constraint(self) -> str:
+        return "areal_density" if self.constraint == "areal_density" else "thickness"
+
+    def _sweep(self, target, proj):
+        """The design sweep of the shown models, cached by what it depends on.
+
+        It depends on the kept quantity, not on where h1 sits along it, so a thickness-slider
+        move under a constraint costs only the velocity curves.
+        """
+        from solver.analytic import design_sweep
+
+        constraint = self._sweep_constraint()
+        kept = target.areal_density if constraint == "areal_density" else target.total_thickness
+        key = (constraint, round(kept, 9), self.v0, self.ceramic, self.backing,
+               self.diameter_mm, self.mass_g, self.models())
+        sweep = self._sweeps.get(key)
+        if sweep is None:
+            sweep = design_sweep(target, proj, constraint=constraint, v0=self.v0,
+                                 models=self.models())
+            if len(self._sweeps) >= 64:
+                self._sweeps.pop(next(iter(self._sweeps)))
+            self._sweeps[key] = sweep
+        return sweep
 
     def _paper_points(self) -> dict:
         from solver.paper import TABLE_CASES
@@ -381,13 +451,10 @@ class AnalyticalState:
 
     # ------------------------------------------------------------------------------- export
     def csv(self) -> str:
-        """The current table (both models over the V0 grid) as CSV text with a header."""
+        """The current table (every shown curve over the V0 grid) as CSV text with a header."""
         lines = [
             "# armour-sph explorer: analytical models (Florence; modified cone radius)",
-            "# inputs: " + ", ".join(
-                f"{k}={v:.6g}" if isinstance(v, float) else f"{k}={v}"
-                for k, v in self.inputs().items()
-            ),
+            "# inputs: " + ", ".join(f"{k}={_header_value(v)}" for k, v in self.inputs().items()),
             "# units: v0, v_bl, v_r in m/s; theta in deg; cone radius in mm; energy in J",
         ]
         out = io.StringIO()

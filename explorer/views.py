@@ -20,13 +20,17 @@ import param
 
 from explorer import materials_choice as mc
 from explorer import plots
+from explorer import sph_points as sp
 from explorer.state import (
     PAPER_CASE_TOLERANCE_MM,
     READOUT_FIELDS,
-    SHOWN_MODELS,
+    VARIANTS,
     AnalyticalResult,
     AnalyticalState,
 )
+
+#: an SPH cone radius is drawn on the section when its V0 is this close to the chosen one (m/s)
+CONE_V0_TOLERANCE = 25.0
 
 _CONSTRAINT_LABELS = {
     "keep total thickness": "thickness",
@@ -41,11 +45,11 @@ def readout_html(result: AnalyticalResult, inputs: dict) -> str:
     Every value cell carries ``data-model``, ``data-key`` and ``data-value`` (the full float),
     so a browser test can compare the shown value with the analytical library exactly.
     """
-    head = "".join(f"<th>{html.escape(plots.LABELS[m])}</th>" for m in SHOWN_MODELS)
+    head = "".join(f"<th>{html.escape(plots.label(m))}</th>" for m in result.models)
     rows = []
     for key, (label, unit, fmt) in READOUT_FIELDS.items():
         cells = []
-        for model in SHOWN_MODELS:
+        for model in result.models:
             value = result.readouts[model][key]
             cells.append(
                 f'<td class="readout" id="readout-{model}-{key}" data-model="{model}" '
@@ -72,6 +76,9 @@ class AnalyticalView(pn.viewable.Viewer):
     ----------
     state : AnalyticalState, optional
         The headless state to drive; default: the paper's 3/7 mm case at 675 m/s.
+    sweep_csv, uncertainty_csv : str or Path
+        The SPH sweep drawn beside the models and the resolution uncertainty of its error bars
+        (:mod:`explorer.sph_points`; default: the committed ``docs/data/`` files).
 
     Notes
     -----
@@ -82,10 +89,15 @@ class AnalyticalView(pn.viewable.Viewer):
 
     last_error = param.String(default="", doc="Message of the last rejected input ('' if none).")
 
-    def __init__(self, state: AnalyticalState | None = None, **params):
+    def __init__(self, state: AnalyticalState | None = None, sweep_csv=sp.SWEEP_CSV,
+                 uncertainty_csv=sp.UNCERTAINTY_CSV, **params):
         super().__init__(**params)
         self.state = state or AnalyticalState()
         s = self.state
+        self._sweep_points = sp.read_sweep(sweep_csv)
+        self._uncertainty = sp.read_uncertainty(uncertainty_csv)
+        self._sph_points: list[dict] = []
+        self._sph_limits: list[dict] = []
         self._syncing = False
         self.h1 = pn.widgets.FloatSlider(label="ceramic thickness h1 (mm)", start=0.5,
                                          end=max(s.total_mm - 0.5, s.h1_mm), step=0.1,
@@ -109,6 +121,11 @@ class AnalyticalView(pn.viewable.Viewer):
                                          value=s.ceramic, width=145)
         self.backing = pn.widgets.Select(label="backing", options=mc.backing_names(),
                                          value=s.backing, width=145)
+        self.variants = pn.widgets.CheckBoxGroup(
+            label="model variants", options={plots.LABELS[v]: v for v in VARIANTS},
+            value=list(s.variants), inline=True, width=300)
+        self.momentum = pn.widgets.Checkbox(label="momentum form of Recht-Ipson",
+                                            value=s.momentum, width=300)
         self.readouts = pn.pane.HTML("", sizing_mode="stretch_width", min_height=170)
         self.alert = pn.pane.Alert("", alert_type="danger", visible=False, width=300)
         self.download = pn.widgets.FileDownload(callback=self._csv_file, filename="analytic.csv",
@@ -127,6 +144,8 @@ class AnalyticalView(pn.viewable.Viewer):
         self.mass.param.watch(lambda e: self._set(mass_g=e.new), "value")
         self.ceramic.param.watch(lambda e: self._set(ceramic=e.new), "value")
         self.backing.param.watch(lambda e: self._set(backing=e.new), "value")
+        self.variants.param.watch(lambda e: self._set(variants=tuple(e.new)), "value")
+        self.momentum.param.watch(lambda e: self._set(momentum=e.new), "value")
         self.constraint.param.watch(
             lambda e: self._set(constraint=_CONSTRAINT_LABELS[e.new]), "value")
         self._show(self.state.result)
@@ -195,6 +214,8 @@ class AnalyticalView(pn.viewable.Viewer):
             self.mass.value = round(s.mass_g, 6)
             self.ceramic.value = s.ceramic
             self.backing.value = s.backing
+            self.variants.value = list(s.variants)
+            self.momentum.value = s.momentum
         finally:
             self._syncing = False
 
@@ -214,6 +235,9 @@ class AnalyticalView(pn.viewable.Viewer):
             "### Projectile",
             self.v0,
             pn.Row(self.diameter, self.mass),
+            "### Models",
+            self.variants,
+            self.momentum,
             self.alert,
             self.download,
             width=330,
@@ -233,18 +257,19 @@ class AnalyticalView(pn.viewable.Viewer):
         )
 
     def show_sph_points(self, points: list[dict]) -> None:
-        """Place SPH runs on the velocity plots (those of the shown geometry only).
+        """Place the runs folder's SPH results on the plots (those of the shown geometry only).
 
         Parameters
         ----------
         points : list of dict
-            Each with ``name``, ``v0`` (m/s), ``h1_mm``, ``h2_mm`` and any of ``v_r`` (m/s),
-            ``cone_radius_mm``, ``e_abs_j``. A run is drawn while the view's h1 and h2 are
-            within :data:`explorer.state.PAPER_CASE_TOLERANCE_MM` of its own; a run lacking a
-            value is left off that plot.
+            Points of :mod:`explorer.sph_points` (``name``, ``v0`` in m/s, ``h1_mm``,
+            ``h2_mm``, ``spacing_mm`` and any of ``v_r`` in m/s, ``cone_radius_mm``,
+            ``e_abs_j``). A run is drawn while the view's h1 and h2 are within
+            :data:`explorer.state.PAPER_CASE_TOLERANCE_MM` of its own; a run lacking a value
+            is left off that plot.
         """
-        points = list(points)
-        if points == getattr(self, "_sph_points", None):
+        points = [{"source": "run", **p} for p in points]
+        if points == self._sph_points:
             return  # unchanged (the run browser re-scans every few seconds)
         self._sph_points = points
         with pn.io.hold():
@@ -252,15 +277,16 @@ class AnalyticalView(pn.viewable.Viewer):
 
     def _draw_sph_points(self) -> None:
         s = self.state
-        here = [p for p in getattr(self, "_sph_points", [])
-                if p.get("h1_mm") is not None and p.get("h2_mm") is not None
-                and abs(p["h1_mm"] - s.h1_mm) <= PAPER_CASE_TOLERANCE_MM
-                and abs(p["h2_mm"] - s.h2_mm) <= PAPER_CASE_TOLERANCE_MM]
-        keys = {"v_r": "v_r", "cone_radius": "cone_radius_mm", "e_abs": "e_abs_j"}
-        for fig_name, key in keys.items():
-            rows = [p for p in here if p.get(key) is not None and p.get("v0") is not None]
-            self.figures[fig_name][1]["sph_runs"].data = {
-                "v0": [float(p["v0"]) for p in rows],
-                "y": [float(p[key]) for p in rows],
-                "name": [str(p.get("name", "")) for p in rows],
-            }
+        tol = PAPER_CASE_TOLERANCE_MM
+        plots.update_sph(self.figures, sp.overlay(self._sweep_points, self._sph_points,
+                                                  self._uncertainty, s.h1_mm, s.h2_mm, tol))
+        here = sp.at_geometry(self._sweep_points + self._sph_points, s.h1_mm, s.h2_mm, tol)
+        cone = sp.nearest_cone(here, s.v0, CONE_V0_TOLERANCE)
+        plots.update_sph_cone(self.figures, cone, s.result, self._cone_note(cone))
+
+    def _cone_note(self, cone: dict | None) -> str:
+        if cone is None:
+            return (f"no SPH cone radius within {CONE_V0_TOLERANCE:g} m/s of V0 = "
+                    f"{self.state.v0:g} m/s at this h1/h2")
+        return (f"SPH cone: {cone['name']} ({cone['source']}), V0 = {cone['v0']:g} m/s, "
+                f"a = {cone['cone_radius_mm']:.2f} mm")

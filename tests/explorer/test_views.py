@@ -119,3 +119,95 @@ def test_changes_from_code_move_the_widgets():
     assert (view.h1.value, view.h2.value, view.v0.value) == (6.0, pytest.approx(4.0), 800.0)
     assert not view.set_inputs(h1_mm=12.0)  # no backing left at 10 mm total
     assert view.h1.value == 6.0 and "backing" in view.last_error
+
+
+def sweep_csv(h1_mm, h2_mm):
+    import csv
+
+    from explorer.sph_points import SWEEP_CSV
+
+    with open(SWEEP_CSV, newline="") as fh:
+        return [r for r in csv.DictReader(fh)
+                if (float(r["h1_mm"]), float(r["h2_mm"])) == (h1_mm, h2_mm)]
+
+
+def test_the_committed_sweep_is_on_the_plots_of_its_geometry():
+    view = AnalyticalView()
+    rows = sweep_csv(3.0, 7.0)
+    data = view.figures["v_r"][1]["sph_sweep"].data
+    assert data["v0"] == [float(r["v0"]) for r in rows]
+    assert data["y"] == [float(r["v_r"]) for r in rows]
+    cone = view.figures["cone_radius"][1]["sph_sweep"].data
+    assert cone["y"] == [float(r["cone_radius_mm"]) for r in rows]
+    # no resolution uncertainty is committed yet: no bars, and the plot says so
+    assert all(np.isnan(data["lower"]))
+    assert "not measured" in view.figures["v_r"][1]["note"].text
+    release(view.h1, 6.0)
+    rows = sweep_csv(6.0, 4.0)
+    assert view.figures["e_abs"][1]["sph_sweep"].data["y"] == [float(r["e_abs_j"]) for r in rows]
+    release(view.h1, 5.0)
+    assert view.figures["v_r"][1]["sph_sweep"].data["v0"] == []
+    assert "no SPH sweep point at h1/h2 = 5.00/5.00 mm" in view.figures["v_r"][1]["note"].text
+
+
+def test_error_bars_from_the_uncertainty_file(tmp_path):
+    path = tmp_path / "resolution_uncertainty.csv"
+    path.write_text("quantity,spacing_mm,half_width\ne_abs_j,1.0,250.0\n")
+    view = AnalyticalView(uncertainty_csv=path)
+    data = view.figures["e_abs"][1]["sph_sweep"].data
+    np.testing.assert_allclose(data["upper"], np.array(data["y"]) + 250.0)
+    assert all(np.isnan(view.figures["v_r"][1]["sph_sweep"].data["upper"]))
+    assert view.figures["e_abs"][1]["note"].text == ""
+
+
+def test_variants_and_momentum_form_can_be_switched_on():
+    view = AnalyticalView()
+    sources = view.figures["v_r"][1]
+    assert not sources["lines"]["consistent"].visible
+    view.variants.value = ["consistent"]
+    view.momentum.value = True
+    grid = sources["curve"].data["v0"]
+    target, proj = paper_target(3.0, 7.0), paper_projectile()
+    np.testing.assert_allclose(sources["curve"].data["consistent"],
+                               evaluate("consistent", target, proj, grid).v_r, rtol=1e-12)
+    np.testing.assert_allclose(sources["curve"].data["modified+momentum"],
+                               evaluate("modified", target, proj, grid, momentum=True).v_r,
+                               rtol=1e-12)
+    assert sources["lines"]["consistent"].visible
+    assert sources["lines"]["modified+momentum"].visible
+    assert not sources["lines"]["florence-eq3"].visible
+    assert np.isnan(sources["curve"].data["florence-eq3"]).all()
+    legend = {i.label["value"]: i.visible for i in view.figures["v_r"][0].legend[0].items}
+    assert legend["consistent cone"] and not legend["Florence eq. (3)"]
+    sweep = view.figures["sweep"][1]["curve"].data
+    assert np.isfinite(sweep["consistent"]).all() and np.isnan(sweep["florence-eq3"]).all()
+    want = evaluate("consistent", target, proj, [675.0])
+    assert shown(view, "consistent", "v_r") == pytest.approx(float(want.v_r[0]), rel=1e-12)
+    view.variants.value = []
+    assert not sources["lines"]["consistent"].visible
+    assert 'id="readout-consistent-v_r"' not in view.readouts.object
+
+
+def test_momentum_bound_curves_on_the_v_r_plot():
+    from solver.results import momentum_bound, plug_mass
+
+    view = AnalyticalView()
+    data = view.figures["v_r"][1]["bounds"].data
+    proj, t = paper_projectile(), paper_target(3.0, 7.0)
+    plug = plug_mass(proj.radius, [(t.backing.thickness, t.backing.density)])
+    i = len(data["v0"]) // 2
+    assert data["backing_plug"][i] == pytest.approx(
+        momentum_bound(data["v0"][i], proj.mass, plug), rel=1e-12)
+    assert all(data["stack_plug"] < data["backing_plug"])
+
+
+def test_measured_cone_on_the_section():
+    view = AnalyticalView()  # 3/7 mm at 675 m/s: the sweep's h3-7_v675_dx1
+    want = float(next(r for r in sweep_csv(3.0, 7.0) if r["case"] == "h3-7_v675_dx1")
+                 ["cone_radius_mm"])
+    cone = view.figures["section"][1]["cone_sph"].data
+    assert max(cone["x"]) == pytest.approx(want) and min(cone["z"]) == pytest.approx(-3.0)
+    assert "h3-7_v675_dx1" in view.figures["section"][1]["note"].text
+    release(view.v0, 1000.0)  # no SPH run near 1000 m/s
+    assert view.figures["section"][1]["cone_sph"].data["x"] == []
+    assert "no SPH cone radius" in view.figures["section"][1]["note"].text
