@@ -20,6 +20,7 @@ from bokeh.plotting import figure
 
 from explorer.data import RunCatalogue, available_fields
 from explorer.render import RunRenderer
+from explorer.run_views import FolderAlert
 from explorer.scene_panes import ScenePane
 from explorer.scenes import VIEWS, field_style
 
@@ -52,6 +53,7 @@ class CompareView(pn.viewable.Viewer):
                  cache=None, **params):
         super().__init__(**params)
         self.catalogue = RunCatalogue(runs_dir)
+        self.folder = FolderAlert(runs_dir, width=900)
         self.cache = cache
         self.renderers: list[RunRenderer | None] = [None, None]
         self._loading = False
@@ -95,6 +97,7 @@ class CompareView(pn.viewable.Viewer):
     # ------------------------------------------------------------------ runs
     def refresh(self, entries=None) -> None:
         """List the readable runs; choose the first two when nothing is chosen yet."""
+        self.folder.update()
         entries = self.catalogue.entries() if entries is None else entries
         names = [e.name for e in entries if e.status != "corrupt" and e.n_snapshots > 0]
         for i, select in enumerate((self.run_a, self.run_b)):
@@ -238,7 +241,7 @@ class CompareView(pn.viewable.Viewer):
 
     # ------------------------------------------------------------------ layout
     def __panel__(self):
-        controls = pn.Column(pn.Row(self.run_a, self.run_b), self.time,
+        controls = pn.Column(self.folder.pane, pn.Row(self.run_a, self.run_b), self.time,
                              pn.Row(self.field, self.view), self.mode, self.message)
         sides = [pn.Column(self.labels[i], self.panes[i].panel()) for i in range(2)]
         return pn.Column(controls, pn.Row(*sides), pn.pane.Bokeh(self.velocity_fig))

@@ -296,6 +296,60 @@ class RunCatalogue:
         )
 
 
+def _writable(folder: Path) -> bool:
+    """Whether a file can be created in ``folder`` (tried, as permissions alone can mislead)."""
+    import tempfile
+
+    try:
+        with tempfile.TemporaryFile(dir=folder, prefix=".explorer-probe-"):
+            return True
+    except OSError:
+        return False
+
+
+def _nearest_existing(path: Path) -> Path:
+    for parent in (path, *path.parents):
+        if parent.exists():
+            return parent
+    return Path(".")
+
+
+def folder_status(runs_dir: str | Path) -> tuple[str, str]:
+    """What the app says about its runs folder: ``(level, message)``.
+
+    ``level`` is "danger" (runs cannot be listed or written there), "warning" (no run there yet
+    and one started cannot be written, or read-only), "info" (empty: how to add a run) or ""
+    with an empty message when the folder holds runs and is writable.
+    """
+    folder = Path(runs_dir)
+    how = (f'start one with "Run SPH" below, or `python -m solver run CASE --out '
+           f"{folder}/NAME.h5`")
+    if folder.exists() and not folder.is_dir():
+        return "danger", (f"The runs folder {folder} is a file, not a folder: start the "
+                          "explorer with `--runs DIR` naming a folder.")
+    if not folder.exists():
+        if _writable(_nearest_existing(folder.absolute().parent)):
+            return "info", f"The runs folder {folder} does not exist yet: {how} (it is created)."
+        return "danger", (f"The runs folder {folder} does not exist and cannot be created "
+                          "there (no write permission): start the explorer with `--runs DIR` "
+                          "naming a writable folder.")
+    try:
+        has_runs = any(p.suffix.lower() in RUN_SUFFIXES for p in folder.iterdir())
+    except OSError as exc:
+        return "danger", (f"The runs folder {folder} cannot be read "
+                          f"({exc.strerror or exc}).")
+    if not _writable(folder):
+        if has_runs:
+            return "warning", (f"The runs folder {folder} is read-only: its runs can be viewed, "
+                               "but a run started here cannot be written.")
+        return "danger", (f"The runs folder {folder} is empty and read-only: no run can be "
+                          "shown or written; start the explorer with `--runs DIR` naming a "
+                          "writable folder.")
+    if not has_runs:
+        return "info", f"The runs folder {folder} holds no run files (*.h5) yet: {how}."
+    return "", ""
+
+
 def available_fields(field_names) -> list[str]:
     """Display names of :data:`FIELD_CHOICES` that a run's snapshot fields can give."""
     names = set(field_names)

@@ -22,7 +22,7 @@ from bokeh.models import ColumnDataSource
 from bokeh.palettes import Category10_10
 from bokeh.plotting import figure
 
-from explorer.data import RunCatalogue, available_fields
+from explorer.data import RunCatalogue, available_fields, folder_status
 from explorer.launcher import LaunchRequest, RunProcess, build_command, max_ranks
 from explorer.render import RunRenderer, snapshot_png, write_movie
 from explorer.scene_panes import ScenePane
@@ -48,6 +48,30 @@ def energy_columns(columns) -> list[str]:
         if "energ" in low or low.startswith("e_") or low.endswith("_j"):
             out.append(c)
     return out
+
+
+class FolderAlert:
+    """A Panel alert that shows :func:`folder_status` of a runs folder (hidden when all is well).
+
+    Parameters
+    ----------
+    runs_dir : str or Path
+        The runs folder.
+    """
+
+    def __init__(self, runs_dir: str | Path, width: int = 420):
+        self.runs_dir = Path(runs_dir)
+        self.pane = pn.pane.Alert("", alert_type="info", visible=False, width=width,
+                                  css_classes=["runs-folder-status"])
+        self.update()
+
+    def update(self) -> str:
+        """Check the folder again; returns the message ('' when all is well)."""
+        level, message = folder_status(self.runs_dir)
+        if message != self.pane.object or bool(message) != self.pane.visible:
+            self.pane.param.update(object=message, alert_type=level or "info",
+                                   visible=bool(message))
+        return message
 
 
 class RunBrowser(pn.viewable.Viewer):
@@ -238,6 +262,7 @@ class SPHView(pn.viewable.Viewer):
         self.analytical = analytical
         self.cache = cache
         self.browser = RunBrowser(runs_dir)
+        self.folder = FolderAlert(runs_dir)
         self.form = RunForm(runs_dir)
         self.run = None
         self.renderer = None
@@ -515,6 +540,7 @@ class SPHView(pn.viewable.Viewer):
     def refresh(self) -> None:
         """Re-scan the runs; follow a growing run; update the analytical plots' SPH points."""
         self.form.poll()
+        self.folder.update()
         entries = self.browser.refresh()
         self._place_on_analytical(entries)
         for hook in self.refresh_hooks:
@@ -545,7 +571,8 @@ class SPHView(pn.viewable.Viewer):
     # ------------------------------------------------------------------ layout
     def __panel__(self):
         controls = pn.Column(
-            "### Runs", self.browser, "### View", self.time, self.player, self.time_label,
+            "### Runs", self.folder.pane, self.browser,
+            "### View", self.time, self.player, self.time_label,
             pn.Row(self.field, self.view), pn.pane.Markdown("hide:", margin=(0, 10)), self.hide,
             self.mode, pn.Row(self.reset_view), pn.Row(self.export_png, self.export_gif,
                                                        self.export_mp4),

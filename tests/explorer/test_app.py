@@ -36,3 +36,9 @@ def test_only_loopback_sessions_by_default():
     assert not parse_args([]).allow_remote and parse_args(["--allow-remote"]).allow_remote
     assert is_local("127.0.0.1") and is_local("::1") and is_local(None)
     assert not is_local("192.168.1.20") and not is_local("10.0.0.1") and not is_local("junk")
+
+
+def test_an_empty_runs_folder_is_explained_in_both_run_tabs(runs_dir):
+    app = ExplorerApp(runs_dir=runs_dir)
+    for view in (app.sph, app.compare):
+        assert view.folder.pane.visible and "holds no run files" in view.folder.pane.object

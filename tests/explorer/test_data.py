@@ -121,3 +121,34 @@ def test_von_mises_from_deviatoric_stress():
     speed = field_values("speed (m/s)", "v", np.array([[3.0, 4.0, 0.0]]))
     assert speed[0] == pytest.approx(5.0)
     assert field_values("pressure (MPa)", "pressure", np.array([2.5e9]))[0] == pytest.approx(2500)
+
+
+def test_folder_status_says_what_is_wrong_with_the_runs_folder(tmp_path, monkeypatch):
+    from explorer import data
+    from explorer.data import folder_status
+
+    assert folder_status(tmp_path) == (
+        "info", f"The runs folder {tmp_path} holds no run files (*.h5) yet: start one with "
+        f'"Run SPH" below, or `python -m solver run CASE --out {tmp_path}/NAME.h5`.')
+    level, message = folder_status(tmp_path / "new")
+    assert level == "info" and "does not exist yet" in message and "created" in message
+    (tmp_path / "file").write_text("x")
+    level, message = folder_status(tmp_path / "file")
+    assert level == "danger" and "is a file, not a folder" in message
+    level, message = folder_status(tmp_path / "file" / "runs")   # cannot be made there
+    assert level == "danger" and "cannot be created" in message
+    write_run(tmp_path / "a.h5", n_snapshots=1)
+    assert folder_status(tmp_path) == ("", "")
+    monkeypatch.setattr(data, "_writable", lambda folder: False)  # a read-only file system
+    level, message = folder_status(tmp_path)
+    assert level == "warning" and "read-only" in message and "viewed" in message
+    (tmp_path / "a.h5").unlink()
+    level, message = folder_status(tmp_path)
+    assert level == "danger" and "empty and read-only" in message
+
+
+def test_writable_probe_leaves_nothing_behind(tmp_path):
+    from explorer.data import _writable
+
+    assert _writable(tmp_path) and list(tmp_path.iterdir()) == []
+    assert not _writable(tmp_path / "absent")

@@ -157,3 +157,17 @@ def test_a_growing_run_is_followed(runs_dir):
 def test_energy_columns():
     cols = ["time", "step", "v_proj", "e_kin", "internal_energy", "work_j", "dt", "n_active"]
     assert energy_columns(cols) == ["e_kin", "internal_energy", "work_j"]
+
+
+def test_an_empty_or_impossible_runs_folder_is_explained(runs_dir, tmp_path):
+    view = SPHView(runs_dir, render_mode="static image")
+    assert view.folder.pane.visible and view.folder.pane.alert_type == "info"
+    assert "holds no run files" in view.folder.pane.object
+    write_run(runs_dir / "a.h5", n_snapshots=1)
+    view.refresh()
+    assert not view.folder.pane.visible
+    (tmp_path / "plain").write_text("not a folder")
+    view = SPHView(tmp_path / "plain", render_mode="static image")
+    assert view.folder.pane.alert_type == "danger"
+    assert "is a file, not a folder" in view.folder.pane.object
+    assert view.run is None and view.browser.catalogue.entries() == []
