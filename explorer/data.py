@@ -20,6 +20,7 @@ import math
 import threading
 from collections import OrderedDict
 from dataclasses import dataclass, field
+from functools import lru_cache
 from pathlib import Path
 
 import numpy as np
@@ -86,7 +87,8 @@ def case_summary(case: dict) -> dict:
     Returns
     -------
     dict
-        ``h1_mm``, ``h2_mm``, ``v0``, ``spacing_mm``, ``quarter``, ``name``; None where absent.
+        ``h1_mm``, ``h2_mm``, ``v0``, ``diameter_mm`` (the projectile's), ``spacing_mm``,
+        ``quarter``, ``name``; None where absent.
     """
     case = case if isinstance(case, dict) else {}
     target = case.get("target", {}) or {}
@@ -105,6 +107,7 @@ def case_summary(case: dict) -> dict:
         "h1_mm": mm(target, "ceramic_mm", "h1"),
         "h2_mm": mm(target, "backing_mm", "h2"),
         "v0": finite_number(_first(proj, "v0")),
+        "diameter_mm": mm(proj, "diameter_mm", "diameter"),
         "spacing_mm": mm(res, "spacing_mm", "spacing"),
         "quarter": bool(_first(run, "quarter", default=False)),
         "name": case.get("name"),
@@ -348,6 +351,58 @@ def folder_status(runs_dir: str | Path) -> tuple[str, str]:
     if not has_runs:
         return "info", f"The runs folder {folder} holds no run files (*.h5) yet: {how}."
     return "", ""
+
+
+#: the file ``python -m solver ballistic-limit --out DIR`` writes beside its run files
+BALLISTIC_LIMIT_NAME = "ballistic_limit.json"
+
+
+def ballistic_limits(runs_dir: str | Path) -> list[dict]:
+    """The ballistic limits found by SPH in the runs folder and its sub-folders, one level down.
+
+    A folder counts when it holds :data:`BALLISTIC_LIMIT_NAME` and a readable run file whose
+    case gives h1 and h2 (the search's runs: one case at several speeds).
+
+    Returns
+    -------
+    list of dict
+        ``name`` (the folder's), ``v_bl``, ``v_below``, ``v_above`` (m/s: the limit and its
+        final bracket), ``h1_mm``, ``h2_mm``, ``diameter_mm``, sorted by name; a folder whose
+        JSON or runs cannot be read is left out.
+    """
+    root = Path(runs_dir)
+    if not root.is_dir():
+        return []
+    folders = [root, *sorted(p for p in root.iterdir() if p.is_dir())]
+    limits = []
+    for folder in folders:
+        path = folder / BALLISTIC_LIMIT_NAME
+        if path.is_file():
+            stat = path.stat()
+            found = _ballistic_limit(str(path), stat.st_mtime_ns, stat.st_size)
+            if found is not None:
+                limits.append(found)
+    return limits
+
+
+@lru_cache(maxsize=64)
+def _ballistic_limit(path: str, mtime_ns: int, size: int) -> dict | None:
+    """One folder's ballistic limit (cached while the JSON file is unchanged)."""
+    import json
+
+    folder = Path(path).parent
+    try:
+        result = json.loads(Path(path).read_text())
+        numbers = {k: finite_number(result[k]) for k in ("v_bl", "v_below", "v_above")}
+    except (OSError, ValueError, KeyError, TypeError):
+        return None
+    case = next((e.case for e in RunCatalogue(folder).entries()
+                 if e.status != "corrupt" and e.case.get("h1_mm") is not None
+                 and e.case.get("h2_mm") is not None), None)
+    if case is None or None in numbers.values():
+        return None
+    return {"name": folder.name, **numbers, "h1_mm": case["h1_mm"], "h2_mm": case["h2_mm"],
+            "diameter_mm": case.get("diameter_mm")}
 
 
 def available_fields(field_names) -> list[str]:

@@ -22,7 +22,7 @@ from bokeh.models import ColumnDataSource
 from bokeh.palettes import Category10_10
 from bokeh.plotting import figure
 
-from explorer.data import RunCatalogue, available_fields, folder_status
+from explorer.data import RunCatalogue, available_fields, ballistic_limits, folder_status
 from explorer.launcher import LaunchRequest, RunProcess, build_command, max_ranks
 from explorer.render import RunRenderer, snapshot_png, write_movie
 from explorer.scene_panes import ScenePane
@@ -567,6 +567,7 @@ class SPHView(pn.viewable.Viewer):
                    **e.summary}
                   for e in entries if e.status == "finished"]
         self.analytical.show_sph_points(points)
+        self.analytical.show_ballistic_limits(ballistic_limits(self.browser.catalogue.runs_dir))
 
     # ------------------------------------------------------------------ layout
     def __panel__(self):

@@ -202,3 +202,32 @@ def overlay(sweep, runs, uncertainty: tuple[dict, str], h1_mm: float, h2_mm: flo
 def _no_sweep_note(sweep, h1_mm: float, h2_mm: float) -> str:
     have = ", ".join(f"{a:g}/{b:g}" for a, b in geometries(sweep)) or "none"
     return f"no SPH sweep point at h1/h2 = {h1_mm:.2f}/{h2_mm:.2f} mm (the sweep has {have} mm)"
+
+
+def limits_on_sweep(limits, h1_mm, h2_mm, diameter_mm: float, tol_mm: float) -> list[dict]:
+    """The SPH ballistic limits that lie on a design sweep's line, for the same projectile.
+
+    Parameters
+    ----------
+    limits : list of dict
+        :func:`explorer.data.ballistic_limits`.
+    h1_mm, h2_mm : array_like
+        The sweep's ceramic and backing thicknesses (mm), h1 increasing.
+    diameter_mm, tol_mm : float
+        The projectile diameter (mm); how far off the line (in h2) and off the diameter a limit
+        may be (mm). A limit that does not record its projectile's diameter is kept.
+
+    Returns
+    -------
+    list of dict
+        Those limits, each with ``h1`` (its h1, the plot's x) added.
+    """
+    h1_mm, h2_mm = np.asarray(h1_mm, dtype=float), np.asarray(h2_mm, dtype=float)
+    out = []
+    for limit in limits:
+        h1, h2, d = limit["h1_mm"], limit["h2_mm"], limit.get("diameter_mm")
+        if not (h1_mm[0] <= h1 <= h1_mm[-1]) or (d is not None and abs(d - diameter_mm) > tol_mm):
+            continue
+        if abs(float(np.interp(h1, h1_mm, h2_mm)) - h2) <= tol_mm:
+            out.append({**limit, "h1": h1})
+    return out

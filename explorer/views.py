@@ -188,6 +188,7 @@ class AnalyticalView(pn.viewable.Viewer):
             self.readouts.object = readout_html(result, s.inputs())
             plots.update_sources(self.figures, result, s.v0, s.h1_mm)
             self._draw_sph_points()
+            self._draw_sph_limits()
 
     def _sync_widgets(self, skip: set = frozenset()) -> None:
         """Show the state in the widgets, except the inputs named in ``skip``.
@@ -274,6 +275,33 @@ class AnalyticalView(pn.viewable.Viewer):
         self._sph_points = points
         with pn.io.hold():
             self._draw_sph_points()
+
+    def show_ballistic_limits(self, limits: list[dict]) -> None:
+        """Mark ballistic limits found by SPH on the V_bl vs h1 plot (those on its line).
+
+        Parameters
+        ----------
+        limits : list of dict
+            :func:`explorer.data.ballistic_limits` (``name``, ``v_bl``, ``v_below``,
+            ``v_above`` in m/s, ``h1_mm``, ``h2_mm``, ``diameter_mm``).
+        """
+        limits = list(limits)
+        if limits == self._sph_limits:
+            return
+        self._sph_limits = limits
+        with pn.io.hold():
+            self._draw_sph_limits()
+
+    def _draw_sph_limits(self) -> None:
+        s, r = self.state, self.state.result
+        shown = sp.limits_on_sweep(self._sph_limits, r.sweep_h1_mm, r.sweep_h2_mm,
+                                   s.diameter_mm, PAPER_CASE_TOLERANCE_MM)
+        kept = "total thickness" if r.sweep_constraint == "thickness" else "areal density"
+        note = (f"SPH ballistic limits: {', '.join(p['name'] for p in shown)} (bar: the final "
+                "bisection bracket)" if shown else
+                f"no SPH ballistic limit at this {kept} and projectile diameter"
+                + (f" ({len(self._sph_limits)} elsewhere)" if self._sph_limits else ""))
+        plots.update_sph_v_bl(self.figures, shown, note)
 
     def _draw_sph_points(self) -> None:
         s = self.state

@@ -56,3 +56,19 @@ def write_run(path, n_snapshots=3, finish=True, v0=675.0, h1=3e-3, h2=7e-3, summ
         w.finish(summary if summary is not None else
                  {"v_r": 612.5, "cone_radius": 9.1e-3, "absorbed_energy": 600.0})
     return path
+
+
+def write_search(folder, h1=3e-3, h2=7e-3):
+    """A ballistic-limit folder as ``python -m solver ballistic-limit --out`` leaves it."""
+    from solver.validation.ballistic import Outcome, find_ballistic_limit
+
+    folder.mkdir()
+    for v0 in (300.0, 400.0):
+        write_run(folder / f"v0-{v0:g}.h5", n_snapshots=1, v0=v0, h1=h1, h2=h2)
+
+    def run_at(v0):  # perforates above 350 m/s
+        return Outcome(v0=v0, perforated=v0 > 350.0, v_r=max(v0 - 350.0, 0.0))
+
+    result = find_ballistic_limit(run_at, 300.0, 400.0, 10.0)
+    result.write_json(folder / "ballistic_limit.json")
+    return result

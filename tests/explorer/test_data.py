@@ -8,7 +8,7 @@ from pathlib import Path
 import h5py
 import numpy as np
 import pytest
-from _runfiles import lattice, write_run
+from _runfiles import lattice, write_run, write_search
 
 from explorer.data import RunCatalogue, case_summary, field_values, run_summary
 
@@ -152,3 +152,17 @@ def test_writable_probe_leaves_nothing_behind(tmp_path):
 
     assert _writable(tmp_path) and list(tmp_path.iterdir()) == []
     assert not _writable(tmp_path / "absent")
+
+
+def test_ballistic_limits_of_the_runs_folder(runs_dir):
+    from explorer.data import ballistic_limits
+
+    result = write_search(runs_dir / "v50")
+    (runs_dir / "broken").mkdir()
+    (runs_dir / "broken" / "ballistic_limit.json").write_text("{not json")
+    limits = ballistic_limits(runs_dir)
+    assert limits == [{"name": "v50", "v_bl": result.v_bl, "v_below": result.v_below,
+                       "v_above": result.v_above, "h1_mm": pytest.approx(3.0),
+                       "h2_mm": pytest.approx(7.0), "diameter_mm": pytest.approx(12.7)}]
+    assert result.v_below <= 350.0 < result.v_above and result.width <= 10.0
+    assert ballistic_limits(runs_dir / "absent") == []

@@ -171,3 +171,14 @@ def test_an_empty_or_impossible_runs_folder_is_explained(runs_dir, tmp_path):
     assert view.folder.pane.alert_type == "danger"
     assert "is a file, not a folder" in view.folder.pane.object
     assert view.run is None and view.browser.catalogue.entries() == []
+
+
+def test_ballistic_limit_folders_go_onto_the_sweep_plot(runs_dir):
+    from _runfiles import write_search
+
+    result = write_search(runs_dir / "v50")
+    analytical = AnalyticalView()
+    SPHView(runs_dir, analytical=analytical, render_mode="static image")
+    data = analytical.figures["sweep"][1]["sph_v_bl"].data
+    assert data["name"] == ["v50"] and data["v_bl"] == [result.v_bl]
+    assert data["h1"] == [pytest.approx(3.0)]

@@ -211,3 +211,27 @@ def test_measured_cone_on_the_section():
     release(view.v0, 1000.0)  # no SPH run near 1000 m/s
     assert view.figures["section"][1]["cone_sph"].data["x"] == []
     assert "no SPH cone radius" in view.figures["section"][1]["note"].text
+
+
+def test_sph_ballistic_limits_on_the_sweep_plot():
+    view = AnalyticalView()  # 3/7 mm: the sweep keeps 10 mm total
+    limits = [{"name": "v50-3-7", "v_bl": 290.0, "v_below": 286.0, "v_above": 294.0,
+               "h1_mm": 3.0, "h2_mm": 7.0, "diameter_mm": 12.7},
+              {"name": "v50-6-4", "v_bl": 330.0, "v_below": 325.0, "v_above": 335.0,
+               "h1_mm": 6.0, "h2_mm": 4.0, "diameter_mm": 12.7},
+              {"name": "v50-3-9", "v_bl": 400.0, "v_below": 396.0, "v_above": 404.0,
+               "h1_mm": 3.0, "h2_mm": 9.0, "diameter_mm": 12.7},      # 12 mm total: off
+              {"name": "v50-other", "v_bl": 200.0, "v_below": 196.0, "v_above": 204.0,
+               "h1_mm": 3.0, "h2_mm": 7.0, "diameter_mm": 7.62}]      # another projectile
+    view.show_ballistic_limits(limits)
+    sources = view.figures["sweep"][1]
+    data = sources["sph_v_bl"].data
+    assert data["name"] == ["v50-3-7", "v50-6-4"]
+    assert (data["h1"], data["v_bl"]) == ([3.0, 6.0], [290.0, 330.0])
+    assert (data["v_below"], data["v_above"]) == ([286.0, 325.0], [294.0, 335.0])
+    assert "v50-3-7" in sources["note"].text
+    view.total.value = 12.0  # h1 stays 3 mm, h2 becomes 9 mm
+    assert sources["sph_v_bl"].data["name"] == ["v50-3-9"]
+    view.total.value = 14.0
+    assert sources["sph_v_bl"].data["name"] == []
+    assert "no SPH ballistic limit" in sources["note"].text
