@@ -4,7 +4,8 @@ Needs Debian's chromium at /usr/bin/chromium (``apt-get install -y chromium``), 
 Playwright. Screenshots go to the test's temporary folder; with ARMOUR_SCREENSHOTS=1 the
 analytical view's one also replaces docs/explorer.png (the README's picture). The SPH tab's
 screenshot must show the damage scalar bar and the section's spheres; the comparison tab two
-runs; the exports a PNG and a movie.
+runs; the exports a PNG and a movie. The committed sweep's points on the V_r plot are read from
+the page's Bokeh data source and compared with docs/data/sweep_summary.csv.
 """
 
 from __future__ import annotations
@@ -113,6 +114,8 @@ def test_dashboard_in_a_browser(served, tmp_path):
         print(f"\nslider keys -> read-out updated in {time.monotonic() - t0:.2f} s (5 updates)")
         h2 = float(page.locator(".readout-inputs").get_attribute("data-h2-mm"))
         assert h2 == pytest.approx(10.0 - h1)
+        # the sweep has no 3.5/6.5 mm case: its points leave the V_r plot
+        assert _wait_source(page, "sph_sweep_v_r", lambda d: d["v0"] == [])["y"] == []
         for model in ("florence", "modified"):
             cell = page.locator(f"#readout-{model}-v_r")
             want = float(evaluate(model, paper_target(h1_mm=h1, h2_mm=h2), paper_projectile(),
@@ -129,6 +132,12 @@ def test_dashboard_in_a_browser(served, tmp_path):
                               [675.0]).v_r[0])
         assert float(page.locator("#readout-modified-v_r").get_attribute(
             "data-value")) == pytest.approx(want, rel=1e-12)
+        # back at 3/7 mm the committed sweep's points are on the V_r plot, with the CSV's values
+        rows = _sweep_rows(3.0, 7.0)
+        data = _wait_source(page, "sph_sweep_v_r", lambda d: len(d["v0"]) == len(rows))
+        assert data["v0"] == [float(r["v0"]) for r in rows]
+        assert data["y"] == pytest.approx([float(r["v_r"]) for r in rows], rel=1e-12)
+        assert data["name"] == [r["case"] for r in rows]
         time.sleep(0.5)
         shot = tmp_path / "explorer.png"
         page.screenshot(path=str(shot), full_page=True)
@@ -211,6 +220,37 @@ def test_dashboard_in_a_browser(served, tmp_path):
         assert after[0] != before[0]                              # A turned
         assert after[1] == pytest.approx(after[0], abs=1e-6)      # and B with it
         browser.close()
+
+
+def _sweep_rows(h1_mm, h2_mm):
+    """Rows of the committed sweep at one geometry whose run settled (those with a V_r)."""
+    import csv
+
+    with open(ROOT / "docs" / "data" / "sweep_summary.csv", newline="") as fh:
+        return [r for r in csv.DictReader(fh)
+                if (float(r["h1_mm"]), float(r["h2_mm"])) == (h1_mm, h2_mm)
+                and r["status"] in ("perforated", "stopped", "rebound")]
+
+
+def _source_data(page, name):
+    """The columns of the Bokeh data source named ``name`` in the page, as lists."""
+    return page.evaluate("""(name) => {
+        const m = [...Bokeh.documents[0]._all_models.values()].find(m => m.name === name);
+        if (!m) return null;
+        const data = m.data instanceof Map ? Object.fromEntries(m.data) : m.data;
+        return Object.fromEntries(Object.entries(data).map(([k, v]) => [k, Array.from(v)]));
+    }""", name)
+
+
+def _wait_source(page, name, predicate, timeout_s=30.0):
+    deadline = time.monotonic() + timeout_s
+    while True:
+        data = _source_data(page, name)
+        if data is not None and predicate(data):
+            return data
+        if time.monotonic() > deadline:
+            raise AssertionError(f"data source {name!r} stayed {data!r}")
+        time.sleep(0.1)
 
 
 def _compare_cameras(page):
