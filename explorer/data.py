@@ -20,6 +20,7 @@ import math
 import threading
 from collections import OrderedDict
 from dataclasses import dataclass, field
+from functools import lru_cache
 from pathlib import Path
 
 import numpy as np
@@ -65,7 +66,8 @@ def _first(mapping: dict, *keys, default=None):
     return default
 
 
-def _number(value) -> float | None:
+def finite_number(value) -> float | None:
+    """``value`` as a float, None when it is not a finite number."""
     try:
         value = float(value)
     except (TypeError, ValueError):
@@ -85,7 +87,8 @@ def case_summary(case: dict) -> dict:
     Returns
     -------
     dict
-        ``h1_mm``, ``h2_mm``, ``v0``, ``spacing_mm``, ``quarter``, ``name``; None where absent.
+        ``h1_mm``, ``h2_mm``, ``v0``, ``diameter_mm`` (the projectile's), ``spacing_mm``,
+        ``quarter``, ``name``; None where absent.
     """
     case = case if isinstance(case, dict) else {}
     target = case.get("target", {}) or {}
@@ -94,16 +97,17 @@ def case_summary(case: dict) -> dict:
     run = case.get("run", {}) or {}
 
     def mm(table, edge_key, si_key):
-        edge = _number(_first(table, edge_key))
+        edge = finite_number(_first(table, edge_key))
         if edge is not None:
             return edge
-        si = _number(_first(table, si_key))
+        si = finite_number(_first(table, si_key))
         return None if si is None else si * 1e3
 
     return {
         "h1_mm": mm(target, "ceramic_mm", "h1"),
         "h2_mm": mm(target, "backing_mm", "h2"),
-        "v0": _number(_first(proj, "v0")),
+        "v0": finite_number(_first(proj, "v0")),
+        "diameter_mm": mm(proj, "diameter_mm", "diameter"),
         "spacing_mm": mm(res, "spacing_mm", "spacing"),
         "quarter": bool(_first(run, "quarter", default=False)),
         "name": case.get("name"),
@@ -117,18 +121,19 @@ def run_summary(summary: dict) -> dict:
     (``cone_radius_mm``, ``penetration_time_us``); None where absent or not finite.
     """
     summary = summary if isinstance(summary, dict) else {}
-    cone = _number(_first(summary, "cone_radius_mm"))
+    cone = finite_number(_first(summary, "cone_radius_mm"))
     if cone is None:
-        si = _number(_first(summary, "cone_radius"))
+        si = finite_number(_first(summary, "cone_radius"))
         cone = None if si is None else si * 1e3
-    t_pen = _number(_first(summary, "penetration_time_us"))
+    t_pen = finite_number(_first(summary, "penetration_time_us"))
     if t_pen is None:
-        si = _number(_first(summary, "penetration_time", "penetration_time_s"))
+        si = finite_number(_first(summary, "penetration_time", "penetration_time_s"))
         t_pen = None if si is None else si * 1e6
     return {
-        "v_r": _number(_first(summary, "v_r", "residual_velocity")),
+        "v_r": finite_number(_first(summary, "v_r", "residual_velocity")),
         "cone_radius_mm": cone,
-        "e_abs_j": _number(_first(summary, "e_abs_j", "absorbed_energy_j", "absorbed_energy")),
+        "e_abs_j": finite_number(_first(summary, "e_abs_j", "absorbed_energy_j",
+                                        "absorbed_energy")),
         "penetration_time_us": t_pen,
     }
 
@@ -292,6 +297,112 @@ class RunCatalogue:
             case=case_summary(meta.get("case", {})),
             summary=run_summary(meta.get("summary", {})),
         )
+
+
+def _writable(folder: Path) -> bool:
+    """Whether a file can be created in ``folder`` (tried, as permissions alone can mislead)."""
+    import tempfile
+
+    try:
+        with tempfile.TemporaryFile(dir=folder, prefix=".explorer-probe-"):
+            return True
+    except OSError:
+        return False
+
+
+def _nearest_existing(path: Path) -> Path:
+    for parent in (path, *path.parents):
+        if parent.exists():
+            return parent
+    return Path(".")
+
+
+def folder_status(runs_dir: str | Path) -> tuple[str, str]:
+    """What the app says about its runs folder: ``(level, message)``.
+
+    ``level`` is "danger" (runs cannot be listed or written there), "warning" (no run there yet
+    and one started cannot be written, or read-only), "info" (empty: how to add a run) or ""
+    with an empty message when the folder holds runs and is writable.
+    """
+    folder = Path(runs_dir)
+    how = (f'start one with "Run SPH" below, or `python -m solver run CASE --out '
+           f"{folder}/NAME.h5`")
+    if folder.exists() and not folder.is_dir():
+        return "danger", (f"The runs folder {folder} is a file, not a folder: start the "
+                          "explorer with `--runs DIR` naming a folder.")
+    if not folder.exists():
+        if _writable(_nearest_existing(folder.absolute().parent)):
+            return "info", f"The runs folder {folder} does not exist yet: {how} (it is created)."
+        return "danger", (f"The runs folder {folder} does not exist and cannot be created "
+                          "there (no write permission): start the explorer with `--runs DIR` "
+                          "naming a writable folder.")
+    try:
+        has_runs = any(p.suffix.lower() in RUN_SUFFIXES for p in folder.iterdir())
+    except OSError as exc:
+        return "danger", (f"The runs folder {folder} cannot be read "
+                          f"({exc.strerror or exc}).")
+    if not _writable(folder):
+        if has_runs:
+            return "warning", (f"The runs folder {folder} is read-only: its runs can be viewed, "
+                               "but a run started here cannot be written.")
+        return "danger", (f"The runs folder {folder} is empty and read-only: no run can be "
+                          "shown or written; start the explorer with `--runs DIR` naming a "
+                          "writable folder.")
+    if not has_runs:
+        return "info", f"The runs folder {folder} holds no run files (*.h5) yet: {how}."
+    return "", ""
+
+
+#: the file ``python -m solver ballistic-limit --out DIR`` writes beside its run files
+BALLISTIC_LIMIT_NAME = "ballistic_limit.json"
+
+
+def ballistic_limits(runs_dir: str | Path) -> list[dict]:
+    """The ballistic limits found by SPH in the runs folder and its sub-folders, one level down.
+
+    A folder counts when it holds :data:`BALLISTIC_LIMIT_NAME` and a readable run file whose
+    case gives h1 and h2 (the search's runs: one case at several speeds).
+
+    Returns
+    -------
+    list of dict
+        ``name`` (the folder's), ``v_bl``, ``v_below``, ``v_above`` (m/s: the limit and its
+        final bracket), ``h1_mm``, ``h2_mm``, ``diameter_mm``, sorted by name; a folder whose
+        JSON or runs cannot be read is left out.
+    """
+    root = Path(runs_dir)
+    if not root.is_dir():
+        return []
+    folders = [root, *sorted(p for p in root.iterdir() if p.is_dir())]
+    limits = []
+    for folder in folders:
+        path = folder / BALLISTIC_LIMIT_NAME
+        if path.is_file():
+            stat = path.stat()
+            found = _ballistic_limit(str(path), stat.st_mtime_ns, stat.st_size)
+            if found is not None:
+                limits.append(found)
+    return limits
+
+
+@lru_cache(maxsize=64)
+def _ballistic_limit(path: str, mtime_ns: int, size: int) -> dict | None:
+    """One folder's ballistic limit (cached while the JSON file is unchanged)."""
+    import json
+
+    folder = Path(path).parent
+    try:
+        result = json.loads(Path(path).read_text())
+        numbers = {k: finite_number(result[k]) for k in ("v_bl", "v_below", "v_above")}
+    except (OSError, ValueError, KeyError, TypeError):
+        return None
+    case = next((e.case for e in RunCatalogue(folder).entries()
+                 if e.status != "corrupt" and e.case.get("h1_mm") is not None
+                 and e.case.get("h2_mm") is not None), None)
+    if case is None or None in numbers.values():
+        return None
+    return {"name": folder.name, **numbers, "h1_mm": case["h1_mm"], "h2_mm": case["h2_mm"],
+            "diameter_mm": case.get("diameter_mm")}
 
 
 def available_fields(field_names) -> list[str]:
