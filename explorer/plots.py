@@ -18,12 +18,13 @@ ALL_MODELS = SHOWN_MODELS + VARIANTS
 
 #: line colours and labels of the models, the paper's tables and SPH runs
 COLOURS = {"florence": "#1f77b4", "modified": "#d62728", "florence-eq3": "#9467bd",
-           "consistent": "#ff7f0e", "sph": "#2ca02c", "sph_run": "#000000",
-           "sph_sweep": "#2ca02c", "bound": "#555555"}
+           "consistent": "#ff7f0e", "sph-calibrated": "#8c564b", "sph": "#2ca02c",
+           "sph_run": "#000000", "sph_sweep": "#2ca02c", "bound": "#555555"}
 LABELS = {"florence": "Florence", "modified": "modified model",
-          "florence-eq3": "Florence eq. (3)", "consistent": "consistent cone"}
+          "florence-eq3": "Florence eq. (3)", "consistent": "consistent cone",
+          "sph-calibrated": "SPH-calibrated cone"}
 DASHES = {"florence": "solid", "modified": "dashed", "florence-eq3": "dotted",
-          "consistent": "dashdot"}
+          "consistent": "dashdot", "sph-calibrated": "dotdash"}
 
 #: the momentum bound's curves on the V_r plot: key -> label
 BOUNDS = {"backing_plug": "momentum bound, backing plug",

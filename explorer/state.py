@@ -29,8 +29,9 @@ from explorer import materials_choice as mc
 #: the paper's two models, shown side by side (keys of ``solver.analytic.MODELS``)
 SHOWN_MODELS = ("florence", "modified")
 
-#: model variants that can be switched on beside them
-VARIANTS = ("florence-eq3", "consistent")
+#: model variants that can be switched on beside them (``sph-calibrated`` reads the committed
+#: cone-law file, :data:`solver.cone_law.DEFAULT_FILE`)
+VARIANTS = ("florence-eq3", "consistent", "sph-calibrated")
 
 #: suffix of a curve key for the momentum form of Recht-Ipson (``"modified+momentum"``)
 MOMENTUM_SUFFIX = "+momentum"

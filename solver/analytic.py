@@ -19,6 +19,10 @@ Models (:data:`MODELS`)
     ``a = a_p + h1 tan(theta)``: eq. (4) counts Florence's factor 2 twice (his ``2 h1`` *is*
     ``h1 tan(63.4 deg)``), so this is the consistent generalisation of eq. (3) to another angle.
     Not in the paper; offered as a clearly labelled variant.
+``"sph-calibrated"``
+    Eq. (4) with a half-angle law of the form of eq. (5) fitted to the cone radii our SPH runs
+    measured (:mod:`solver.cone_law`; the coefficients and the runs they come from are in
+    ``docs/data/cone_law_sph.json``, made by ``python -m solver calibrate-cone``).
 
 Every model then uses Florence's mass function eq. (19), his ballistic limit eq. (20) and the
 Recht-Ipson residual velocity eqs. (36)-(37).
@@ -50,6 +54,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from solver.cone_law import ConeLaw, load_cone_law
 from solver.config import (
     PAPER_BACKING_MM,
     PAPER_CERAMIC_MM,
@@ -58,7 +63,7 @@ from solver.config import (
 )
 from solver.materials.library import get_material  # reads data files; no numba
 
-MODELS = ("florence", "modified", "florence-eq3", "consistent")
+MODELS = ("florence", "modified", "florence-eq3", "consistent", "sph-calibrated")
 PAPER_MODELS = ("florence", "modified")
 
 #: Florence's empirical factor in eq. (20) [Florence1969].
@@ -324,8 +329,32 @@ def modified_cone_radius(a_p: float, h1: float, h2: float, v0) -> np.ndarray:
     return modified_geometry(a_p, h1, h2, v0).cone_radius
 
 
-def cone_radius(model: str, target: Target, projectile: Projectile, v0) -> np.ndarray:
-    """Cone radius a (m) at the ceramic's back face for one of :data:`MODELS`."""
+def sph_calibrated_cone_radius(a_p: float, h1: float, v0, law: ConeLaw) -> np.ndarray:
+    """Eq. (4), ``a = a_p + 2 h1 tan(theta)`` (m), with the half-angle of a fitted ``law``."""
+    return a_p + 2.0 * h1 * np.tan(law.half_angle(_velocities(v0)))
+
+
+def model_half_angle(model: str, v0, cone_law: ConeLaw | None = None) -> np.ndarray:
+    """The cone half-angle (rad) a model uses at speeds ``v0`` (m/s).
+
+    ``cone_law`` is the fitted law of ``"sph-calibrated"`` (default: :func:`load_cone_law` of
+    the committed file).
+    """
+    v = _velocities(v0)
+    if model == "florence-eq3":
+        return np.full(v.shape, math.atan(2.0))
+    if model == "sph-calibrated":
+        return (cone_law or load_cone_law()).half_angle(v)
+    return half_angle(v)
+
+
+def cone_radius(model: str, target: Target, projectile: Projectile, v0,
+                cone_law: ConeLaw | None = None) -> np.ndarray:
+    """Cone radius a (m) at the ceramic's back face for one of :data:`MODELS`.
+
+    ``cone_law`` is the fitted law of ``"sph-calibrated"`` (default: the committed file,
+    :data:`solver.cone_law.DEFAULT_FILE`); the other models ignore it.
+    """
     a_p, h1 = projectile.radius, target.ceramic.thickness
     if model == "florence":
         return florence_cone_radius(a_p, h1, v0)
@@ -335,6 +364,8 @@ def cone_radius(model: str, target: Target, projectile: Projectile, v0) -> np.nd
         return florence_eq3_cone_radius(a_p, h1, v0)
     if model == "consistent":
         return consistent_cone_radius(a_p, h1, v0)
+    if model == "sph-calibrated":
+        return sph_calibrated_cone_radius(a_p, h1, v0, cone_law or load_cone_law())
     raise ValueError(f"model must be one of {', '.join(MODELS)}; got {model!r}")
 
 
@@ -414,7 +445,8 @@ class ModelResult:
 
 
 def evaluate(
-    model: str, target: Target, projectile: Projectile, v0, momentum: bool = False
+    model: str, target: Target, projectile: Projectile, v0, momentum: bool = False,
+    cone_law: ConeLaw | None = None,
 ) -> ModelResult:
     """Cone radius, ballistic limit, residual velocity and absorbed energy for each v0.
 
@@ -429,16 +461,27 @@ def evaluate(
     momentum : bool
         Use the momentum form of Recht-Ipson (plug mass shares the momentum); see
         :func:`residual_velocity`.
+    cone_law : ConeLaw, optional
+        The half-angle law of ``"sph-calibrated"`` (default: the committed file, read once per
+        change of it); ignored by the other models.
+
+    Raises
+    ------
+    solver.cone_law.ConeLawError
+        For ``"sph-calibrated"`` without ``cone_law`` when the committed file is missing or
+        malformed (a ``ValueError``).
     """
     v = _velocities(v0)
-    a = cone_radius(model, target, projectile, v)
+    if model == "sph-calibrated" and cone_law is None:
+        cone_law = load_cone_law()
+    a = cone_radius(model, target, projectile, v, cone_law)
     v_bl = ballistic_limit_from_radius(a, target, projectile)
     ratio = projectile.mass / (projectile.mass + plug_mass(a, target)) if momentum else 1.0
     v_r = residual_velocity(v, v_bl, ratio)
     return ModelResult(
         model=model,
         v0=v,
-        theta=half_angle(v) if model != "florence-eq3" else np.full(v.shape, math.atan(2.0)),
+        theta=model_half_angle(model, v, cone_law),
         cone_radius=a,
         v_bl=v_bl,
         v_r=v_r,
@@ -466,6 +509,7 @@ def design_sweep(
     v0: float = 675.0,
     h1: Sequence[float] | np.ndarray | None = None,
     models: Sequence[str] = PAPER_MODELS,
+    cone_law: ConeLaw | None = None,
 ) -> DesignSweep:
     """Ballistic limit against ceramic thickness at fixed total thickness or areal density.
 
@@ -507,12 +551,14 @@ def design_sweep(
 
     from scipy.optimize import minimize_scalar  # deferred: keeps `import solver.analytic` light
 
+    if "sph-calibrated" in models and cone_law is None:
+        cone_law = load_cone_law()
     sweep = DesignSweep(constraint=constraint, v0=float(v0), h1=h1, h2=h2)
     for model in models:
 
         def v_bl_at(h1_value, model=model):
             layers = target.with_thicknesses(h1_value, backing(h1_value))
-            return evaluate(model, layers, projectile, [v0]).v_bl[0]
+            return evaluate(model, layers, projectile, [v0], cone_law=cone_law).v_bl[0]
 
         v_bl = np.array([v_bl_at(a) for a in h1])
         sweep.v_bl[model] = v_bl

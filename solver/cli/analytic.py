@@ -41,6 +41,9 @@ def add_parser(sub) -> None:
         help=f"comma-separated models out of {', '.join(analytic.MODELS)}",
     )
     p.add_argument("--momentum", action="store_true", help="momentum form of Recht-Ipson")
+    p.add_argument("--cone-law", metavar="JSON", default=None,
+                   help="the fitted cone law of sph-calibrated (default "
+                   "docs/data/cone_law_sph.json; python -m solver calibrate-cone makes it)")
     g = p.add_argument_group("projectile (default: steel 4340 cylinder 12.7 mm x 15 mm)")
     g.add_argument("--diameter-mm", type=float, default=PAPER_DIAMETER_MM)
     g.add_argument("--length-mm", type=float, default=PAPER_LENGTH_MM)
@@ -131,9 +134,11 @@ def run(args: argparse.Namespace) -> int:
         from solver.cli.compare import print_comparison
 
         return print_comparison(target, projectile, models, args.momentum)
+    law = _cone_law(args.cone_law) if "sph-calibrated" in models else None
     records = []
     for model in models:
-        records += analytic.evaluate(model, target, projectile, args.v0, args.momentum).records()
+        records += analytic.evaluate(model, target, projectile, args.v0, args.momentum,
+                                     cone_law=law).records()
     if args.json:
         print(json.dumps(records, indent=1))
         return 0
@@ -148,6 +153,16 @@ def run(args: argparse.Namespace) -> int:
     for r in records:
         print(f"{r['model']:<13}{r['v0']:>9.1f}{r['theta_deg']:>11.2f}{r['cone_radius_mm']:>9.3f}"
               f"{r['v_bl']:>10.2f}{r['v_r']:>10.2f}{r['e_abs_j']:>10.2f}")
+    if law is not None:
+        from solver.cli.cone_shift import print_shift
+
+        print_shift(target, projectile, args.v0, law, args.momentum)
     if any(math.isnan(r["v_r"]) for r in records):
         return 1
     return 0
+
+
+def _cone_law(path):
+    from solver.cone_law import DEFAULT_FILE, load_cone_law
+
+    return load_cone_law(DEFAULT_FILE if path is None else path)

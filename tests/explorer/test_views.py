@@ -188,6 +188,28 @@ def test_variants_and_momentum_form_can_be_switched_on():
     assert 'id="readout-consistent-v_r"' not in view.readouts.object
 
 
+def test_the_sph_calibrated_variant_draws_the_committed_cone_law():
+    from solver.cone_law import load_cone_law
+
+    view = AnalyticalView()
+    sources = view.figures["v_r"][1]
+    assert not sources["lines"]["sph-calibrated"].visible
+    view.variants.value = ["sph-calibrated"]
+    assert view.last_error == ""
+    grid = sources["curve"].data["v0"]
+    target, proj = paper_target(3.0, 7.0), paper_projectile()
+    law = load_cone_law()
+    want = evaluate("sph-calibrated", target, proj, grid, cone_law=law)
+    np.testing.assert_allclose(sources["curve"].data["sph-calibrated"], want.v_r, rtol=1e-12)
+    assert sources["lines"]["sph-calibrated"].visible
+    legend = {i.label["value"]: i.visible for i in view.figures["v_r"][0].legend[0].items}
+    assert legend["SPH-calibrated cone"]
+    theta = float(np.degrees(law.half_angle([675.0])[0]))
+    assert shown(view, "sph-calibrated", "theta_deg") == pytest.approx(theta, rel=1e-12)
+    sweep = view.figures["sweep"][1]["curve"].data
+    assert np.isfinite(sweep["sph-calibrated"]).all()
+
+
 def test_momentum_bound_curves_on_the_v_r_plot():
     from solver.results import momentum_bound, plug_mass
 
