@@ -1,6 +1,7 @@
 # Two entry points for a fresh machine (only Python >= 3.11, gcc and git needed):
 #   make serve   set up .venv and serve the dashboard on http://127.0.0.1:5006/app
-#                (the first start runs a small sample SPH simulation into runs/)
+#                (the first start runs the paper's 3/7 mm case at 675 m/s, coarse quarter
+#                model, into runs/ in the background: about two minutes)
 #   make test    set up .venv (and, as root without a browser, Debian's chromium for the
 #                end-to-end browser test) and run the whole test suite
 PYTHON ?= python3

@@ -3,9 +3,9 @@
 Local use only unless told otherwise: ``python -m explorer`` listens on 127.0.0.1, and under a
 plain ``panel serve`` (which listens on every interface) a session from a non-loopback address
 gets a refusal page instead of the dashboard unless ``--allow-remote`` is passed after
-``--args``. On the first start with an empty runs directory a small sample SPH run (the packaged
-``quick.toml`` case) is started so that the run browser is not empty; ``--no-sample`` turns that
-off.
+``--args``. On the first start with an empty runs directory the paper's 3/7 mm case at 675 m/s
+(quarter model, coarse, small plate: :mod:`explorer.first_start`) starts in the background, and
+the SPH tab follows it live with its progress; ``--no-sample`` turns that off.
 """
 
 from __future__ import annotations
@@ -46,18 +46,23 @@ def _session_ip() -> str | None:
     return getattr(request, "remote_ip", None) if request is not None else None
 
 
-def start_sample_once(runs_dir: str) -> None:
-    """Start the sample run once per server process if ``runs_dir`` has no run."""
+def start_sample_once(runs_dir: str):
+    """Start the sample run once per server process if ``runs_dir`` has no run; returns it.
+
+    Every session gets the same process (None when none was started), so each one's SPH tab
+    shows its progress.
+    """
     key = f"explorer-sample:{runs_dir}"
     if key in pn.state.cache:
-        return
-    from explorer.launcher import start_sample_if_empty
+        return pn.state.cache[key]
+    from explorer.first_start import start_sample_if_empty
 
     try:
         pn.state.cache[key] = start_sample_if_empty(runs_dir)
     except (ValueError, OSError) as exc:
         pn.state.cache[key] = None
         print(f"explorer: the sample run was not started: {exc}", file=sys.stderr)
+    return pn.state.cache[key]
 
 
 pn.extension("vtk", inline=True)
@@ -68,6 +73,5 @@ if __name__.startswith("bokeh"):
         pn.pane.Markdown("This dashboard serves local connections only (start it with "
                          "`--args --allow-remote` to share it).").servable(title="Armour explorer")
     else:
-        if _args.sample:
-            start_sample_once(_args.runs)
-        ExplorerApp(runs_dir=_args.runs).servable(title="Armour explorer")
+        _sample = start_sample_once(_args.runs) if _args.sample else None
+        ExplorerApp(runs_dir=_args.runs, sample=_sample).servable(title="Armour explorer")

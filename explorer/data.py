@@ -88,7 +88,7 @@ def case_summary(case: dict) -> dict:
     -------
     dict
         ``h1_mm``, ``h2_mm``, ``v0``, ``diameter_mm`` (the projectile's), ``spacing_mm``,
-        ``quarter``, ``name``; None where absent.
+        ``end_us`` (the run's end time), ``quarter``, ``name``; None where absent.
     """
     case = case if isinstance(case, dict) else {}
     target = case.get("target", {}) or {}
@@ -109,9 +109,16 @@ def case_summary(case: dict) -> dict:
         "v0": finite_number(_first(proj, "v0")),
         "diameter_mm": mm(proj, "diameter_mm", "diameter"),
         "spacing_mm": mm(res, "spacing_mm", "spacing"),
+        "end_us": _us(run),
         "quarter": bool(_first(run, "quarter", default=False)),
         "name": case.get("name"),
     }
+
+
+def _us(run: dict) -> float | None:
+    edge = finite_number(_first(run, "end_us"))
+    si = finite_number(_first(run, "end_time"))
+    return edge if edge is not None else (None if si is None else si * 1e6)
 
 
 def run_summary(summary: dict) -> dict:

@@ -15,15 +15,10 @@ import signal
 import subprocess
 import sys
 from dataclasses import dataclass, field
-from importlib import resources
 from pathlib import Path
 
 #: allowed run names: letters, digits, ``_`` and ``-`` (the file stays inside the runs directory)
 NAME_PATTERN = re.compile(r"^[A-Za-z0-9][A-Za-z0-9_-]{0,63}$")
-
-#: the small case run on first start when the runs directory holds no run (package data)
-SAMPLE_CASE = "quick.toml"
-SAMPLE_NAME = "sample_quick"
 
 
 @dataclass(frozen=True)
@@ -186,19 +181,3 @@ class RunProcess:
             return ""
         pieces = [p.strip() for p in re.split(r"[\r\n]", text) if p.strip()]
         return pieces[-1] if pieces else ""
-
-
-def sample_request() -> LaunchRequest:
-    """The first-start sample: the packaged quick case (coarse, quarter model), one rank."""
-    path = resources.files("solver").joinpath(f"data/cases/{SAMPLE_CASE}")
-    return LaunchRequest(name=SAMPLE_NAME, case_file=str(path))
-
-
-def start_sample_if_empty(runs_dir: str | Path) -> RunProcess | None:
-    """Start the sample run when ``runs_dir`` holds no run file; returns it (or None)."""
-    runs = Path(runs_dir)
-    if runs.is_dir() and any(p.suffix.lower() in (".h5", ".hdf5") for p in runs.iterdir()):
-        return None
-    runs.mkdir(parents=True, exist_ok=True)
-    argv, out, _ = build_command(sample_request(), runs)
-    return RunProcess(argv, out)

@@ -16,25 +16,27 @@ class ExplorerApp(pn.viewable.Viewer):
     ----------
     runs_dir : str or Path
         Directory of SPH run files; only files inside it are opened.
+    sample : explorer.launcher.RunProcess, optional
+        The first-start run (:mod:`explorer.first_start`), followed by the SPH tab.
     """
 
-    def __init__(self, runs_dir: str | Path = "runs", **params):
+    def __init__(self, runs_dir: str | Path = "runs", sample=None, **params):
         super().__init__(**params)
         self.runs_dir = Path(runs_dir)
         self.analytical = AnalyticalView()
-        self.sph = self._sph_view()
+        self.sph = self._sph_view(sample)
         self.compare = self._compare_view()
         if hasattr(self.sph, "refresh_hooks") and hasattr(self.compare, "refresh"):
             self.sph.refresh_hooks.append(self.compare.refresh)  # new runs appear there too
         self.tabs = pn.Tabs(("Analytical models", self.analytical), ("SPH runs", self.sph),
                             ("Compare runs", self.compare), dynamic=False)
 
-    def _sph_view(self):
+    def _sph_view(self, sample):
         try:
             from explorer.run_views import SPHView
         except ImportError:
             return pn.pane.Markdown("The SPH run browser is not available in this build.")
-        return SPHView(runs_dir=self.runs_dir, analytical=self.analytical)
+        return SPHView(runs_dir=self.runs_dir, analytical=self.analytical, sample=sample)
 
     def _compare_view(self):
         try:

@@ -9,7 +9,7 @@ a snapshot into a :class:`explorer.scenes.SceneFrame` for one view; :func:`write
 Examples
 --------
 >>> from solver.io import open_run                                     # doctest: +SKIP
->>> r = RunRenderer(open_run("runs/sample_quick.h5"))                  # doctest: +SKIP
+>>> r = RunRenderer(open_run("runs/sample_paper_3_7.h5"))                  # doctest: +SKIP
 >>> write_png(r, -1, "damage (-)", "section", "damage.png")            # doctest: +SKIP
 >>> write_movie(r, "damage (-)", "section", "damage.gif")              # doctest: +SKIP
 """

@@ -23,6 +23,7 @@ from bokeh.palettes import Category10_10
 from bokeh.plotting import figure
 
 from explorer.data import RunCatalogue, available_fields, ballistic_limits, folder_status
+from explorer.first_start import run_progress
 from explorer.launcher import LaunchRequest, RunProcess, build_command, max_ranks
 from explorer.render import RunRenderer, snapshot_png, write_movie
 from explorer.scene_panes import ScenePane
@@ -184,6 +185,12 @@ class RunForm(pn.viewable.Viewer):
                              extra={"plate_mm": self.plate.value, "end_us": self.end_us.value,
                                     "quarter": bool(self.quarter.value)})
 
+    def adopt(self, process) -> None:
+        """Show (and allow cancelling) a run started elsewhere: the first-start sample."""
+        self.process = process
+        self.cancel_button.disabled = process.poll() is not None
+        self.poll()
+
     def start(self) -> bool:
         """Validate and start; False (with the reason shown) when refused."""
         if self.process is not None and self.process.poll() is None:
@@ -252,18 +259,27 @@ class SPHView(pn.viewable.Viewer):
         "interactive (vtk.js)" or "static image".
     cache : explorer.data.SnapshotCache, optional
         Decoded snapshots (default: the process-wide cache).
+    sample : explorer.launcher.RunProcess, optional
+        A run started with the app (the first-start sample): the form shows its output and
+        can cancel it.
     """
 
     snapshot_time_us = param.Number(default=float("nan"), doc="Time of the shown snapshot (us).")
 
     def __init__(self, runs_dir: str | Path = "runs", analytical=None, refresh_ms: int = 2000,
-                 render_mode: str = _RENDER_MODES[0], cache=None, **params):
+                 render_mode: str = _RENDER_MODES[0], cache=None, sample=None, **params):
         super().__init__(**params)
         self.analytical = analytical
         self.cache = cache
         self.browser = RunBrowser(runs_dir)
         self.folder = FolderAlert(runs_dir)
         self.form = RunForm(runs_dir)
+        if sample is not None:
+            self.form.adopt(sample)
+        self.progress = pn.indicators.Progress(value=0, max=1000,
+                                               width=420, visible=False, bar_color="primary",
+                                               css_classes=["run-progress"])
+        self.progress_label = pn.pane.HTML("", width=420, visible=False)
         self.run = None
         self.renderer = None
         self.refresh_hooks: list = []
@@ -450,6 +466,26 @@ class SPHView(pn.viewable.Viewer):
         self._set_energy_columns(names)
         self.energy_source.data = {"t_us": t, **{n: np.asarray(series[n], dtype=float)
                                                  for n in names}}
+        self._update_progress(float(t[-1]) if len(t) else None)
+
+    def _update_progress(self, time_us: float | None) -> None:
+        """The shown run's simulated time against its end time, while it runs."""
+        entry = next((e for e in self.browser.catalogue.entries()
+                      if e.name == self.browser.selected), None)
+        running = entry is not None and entry.status == "running"
+        share = run_progress(time_us, entry.case.get("end_us")) if running else None
+        if share is None:
+            self.progress.visible = self.progress_label.visible = running
+            self.progress.value = -1 if running else 0  # -1: Panel's "active, no share known"
+            self.progress_label.object = (f"{html.escape(entry.name)}: starting" if running
+                                          else "")
+            return
+        self.progress.param.update(value=int(round(share * 1000)), visible=True)
+        self.progress_label.param.update(visible=True, object=(
+            f'<span class="run-progress-text" data-share="{share:.4f}">'
+            f"{html.escape(entry.name)}: {time_us:.1f} of {entry.case['end_us']:g} us "
+            f"simulated ({100 * share:.0f} %); it stops earlier once the projectile's speed "
+            "settles</span>"))
 
     def _on_time(self, event) -> None:
         if self._loading:
@@ -549,6 +585,7 @@ class SPHView(pn.viewable.Viewer):
             return
         before, was_running = self.run.n_snapshots, self.run.status == "running"
         if not was_running:
+            self._update_progress(None)
             return  # a finished, failed or corrupt run does not change
         self.run.refresh()
         self._update_fields()
@@ -572,7 +609,7 @@ class SPHView(pn.viewable.Viewer):
     # ------------------------------------------------------------------ layout
     def __panel__(self):
         controls = pn.Column(
-            "### Runs", self.folder.pane, self.browser,
+            "### Runs", self.folder.pane, self.browser, self.progress_label, self.progress,
             "### View", self.time, self.player, self.time_label,
             pn.Row(self.field, self.view), pn.pane.Markdown("hide:", margin=(0, 10)), self.hide,
             self.mode, pn.Row(self.reset_view), pn.Row(self.export_png, self.export_gif,

@@ -3,9 +3,9 @@
 One snapshot as a PNG (the last, or the one nearest ``--time-us``), or every snapshot as a GIF
 or MP4 movie (``--all``, the default for a movie file), in one of the dashboard's views::
 
-    python -m solver render runs/sample_quick.h5 --field damage --view section --out cone.png
-    python -m solver render runs/sample_quick.h5 --time-us 20 --view back --out back.png
-    python -m solver render runs/sample_quick.h5 --field damage --all --out damage.gif
+    python -m solver render runs/sample_paper_3_7.h5 --field damage --view section --out cone.png
+    python -m solver render runs/sample_paper_3_7.h5 --time-us 20 --view back --out back.png
+    python -m solver render runs/sample_paper_3_7.h5 --field damage --all --out damage.gif
 
 The drawing is the explorer's (:mod:`explorer.render`, pyvista off-screen), imported only when
 this command runs: the solver itself never imports pyvista or Panel. MP4 needs imageio-ffmpeg.

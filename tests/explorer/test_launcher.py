@@ -78,12 +78,17 @@ def test_form_refuses_bad_input_without_starting(runs_dir):
     assert list(runs_dir.iterdir()) == []
 
 
-def test_the_first_start_sample_passes_the_command_line_rules(runs_dir):
-    from explorer.launcher import SAMPLE_NAME, sample_request, start_sample_if_empty
+def test_the_first_start_sample_is_the_papers_case_coarse_and_quarter(runs_dir):
+    from explorer.first_start import SAMPLE_NAME, sample_request, start_sample_if_empty
+    from solver.config import MIN_PARTICLES_ACROSS
 
     argv, out, case = build_command(sample_request(), runs_dir)
     assert out == runs_dir / f"{SAMPLE_NAME}.h5"
-    assert case.run.quarter  # the packaged quick case: coarse, quarter model
+    assert case.target.h1 == pytest.approx(3e-3) and case.target.h2 == pytest.approx(7e-3)
+    assert case.projectile.v0 == 675.0 and case.run.quarter
+    # the coarsest spacing that still puts the minimum count of particles across the ceramic
+    assert case.resolution.spacing == pytest.approx(case.target.h1 / MIN_PARTICLES_ACROSS)
+    assert case.target.side <= 50e-3  # a small plate
     (runs_dir / "existing.h5").write_bytes(b"")
     assert start_sample_if_empty(runs_dir) is None  # a directory with a run gets no sample
     assert sorted(p.name for p in runs_dir.iterdir()) == ["existing.h5"]

@@ -154,6 +154,41 @@ def test_a_growing_run_is_followed(runs_dir):
     assert "finished" in view.browser.table.object
 
 
+def test_a_running_run_shows_its_progress_and_the_adopted_sample_its_output(runs_dir):
+    import sys
+    import time
+
+    from explorer.launcher import RunProcess
+    from solver.io import RunWriter
+
+    x, mat, _ = lattice()
+    w = RunWriter(runs_dir / "live.h5", overwrite=True)
+    w.write_metadata({"target": {"ceramic_mm": 3.0, "backing_mm": 7.0},
+                      "run": {"end_us": 40.0}}, {})
+    script = "import time; print('t = 10 us', flush=True); time.sleep(60)"
+    sample = RunProcess([sys.executable, "-c", script], runs_dir / "live.h5")
+    try:
+        view = SPHView(runs_dir, render_mode="static image", sample=sample)
+        assert view.progress.visible and view.progress.value == -1   # no time reached yet
+        assert "live: starting" in view.progress_label.object
+        w.append_series({"time": 10e-6, "v_proj": 675.0})
+        w.write_snapshot(10e-6, 5, {"x": x, "damage": np.zeros(len(x)), "mat": mat})
+        deadline = time.monotonic() + 30
+        while sample.last_line() != "t = 10 us" and time.monotonic() < deadline:
+            time.sleep(0.05)
+        view.refresh()
+        assert view.progress.value == 250                              # 10 of 40 us
+        assert 'data-share="0.2500"' in view.progress_label.object
+        assert "t = 10 us" in view.form.status.object                  # the sample's output
+        assert 'data-state="running"' in view.form.status.object
+        assert not view.form.cancel_button.disabled
+        w.finish({"v_r": 600.0})
+        view.refresh()
+        assert not view.progress.visible and not view.progress_label.visible
+    finally:
+        sample.cancel(timeout_s=5)
+
+
 def test_energy_columns():
     cols = ["time", "step", "v_proj", "e_kin", "internal_energy", "work_j", "dt", "n_active"]
     assert energy_columns(cols) == ["e_kin", "internal_energy", "work_j"]

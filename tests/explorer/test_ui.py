@@ -13,20 +13,14 @@ from __future__ import annotations
 import io
 import os
 import shutil
-import socket
-import subprocess
-import sys
 import time
-import urllib.request
 from pathlib import Path
 
 import numpy as np
 import pytest
 from _runfiles import FLAGS, write_run
+from _serving import CHROMIUM, ROOT, serving
 from PIL import Image
-
-CHROMIUM = "/usr/bin/chromium"
-ROOT = Path(__file__).resolve().parents[2]
 
 pytestmark = [
     pytest.mark.ui,
@@ -36,12 +30,6 @@ pytestmark = [
 ]
 
 
-def _free_port() -> int:
-    with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
-        return s.getsockname()[1]
-
-
 @pytest.fixture
 def served(tmp_path):
     runs = tmp_path / "runs"
@@ -49,36 +37,8 @@ def served(tmp_path):
     write_run(runs / "another.h5", n_snapshots=2, v0=500.0)  # listed (and chosen) first
     write_run(runs / "sample.h5", n_snapshots=4, v0=675.0)
     (runs / "broken.h5").write_bytes(b"not a run file")
-    port = _free_port()
-    log = open(tmp_path / "serve.log", "w")
-    proc = subprocess.Popen(  # this interpreter's Panel (a copied venv's scripts may not be)
-        [sys.executable, "-m", "panel", "serve", str(ROOT / "explorer" / "app.py"),
-         "--port", str(port),
-         "--address", "127.0.0.1", "--args", "--runs", str(runs)],
-        stdout=log, stderr=subprocess.STDOUT, cwd=tmp_path,
-        env={**os.environ, "NUMBA_NUM_THREADS": "1"},
-    )
-    url = f"http://127.0.0.1:{port}/app"
-    try:
-        # the first page builds the whole app (numba-compiled models, scenes): on a loaded
-        # machine one request can take tens of seconds, so wait for it rather than re-asking
-        deadline = time.monotonic() + 180
-        while True:
-            try:
-                urllib.request.urlopen(url, timeout=60).read()
-                break
-            except OSError:
-                if proc.poll() is not None or time.monotonic() > deadline:
-                    raise RuntimeError((tmp_path / "serve.log").read_text()) from None
-                time.sleep(0.5)
+    with serving(runs, tmp_path) as (url, _):
         yield url
-    finally:
-        proc.terminate()
-        try:
-            proc.wait(timeout=10)
-        except subprocess.TimeoutExpired:
-            proc.kill()
-        log.close()
 
 
 def _wait_attr(page, selector, attr, predicate, timeout_s=30.0):
