@@ -9,7 +9,7 @@ VENV ?= .venv
 PY := $(VENV)/bin/python
 PORT ?= 5006
 
-.PHONY: serve test venv browser analytic clean
+.PHONY: serve test venv browser analytic notebooks clean
 
 $(VENV)/.installed: pyproject.toml
 	$(PYTHON) -m venv $(VENV)
@@ -33,6 +33,12 @@ browser:
 
 analytic: $(VENV)/.installed
 	$(PY) -m solver analytic --ceramic-mm 3 --backing-mm 7 --compare-paper
+
+# Execute notebooks/*.py (the jupytext sources) in full mode and write the paired .ipynb with
+# their outputs (figures as PNG): what a reader of the repository sees. A few minutes (notebook 2
+# runs an SPH impact).
+notebooks: $(VENV)/.installed
+	$(PY) tools/execute_notebooks.py
 
 test: $(VENV)/.installed browser
 	$(PY) -m pytest
