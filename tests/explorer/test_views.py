@@ -257,3 +257,20 @@ def test_sph_ballistic_limits_on_the_sweep_plot():
     view.total.value = 14.0
     assert sources["sph_v_bl"].data["name"] == []
     assert "no SPH ballistic limit" in sources["note"].text
+
+
+def test_the_static_figure_draws_what_the_view_shows():
+    from explorer.static_view import analytical_figure
+
+    view = AnalyticalView()
+    view.set_inputs(variants=("sph-calibrated",))
+    fig = analytical_figure(view)
+    ax = fig.axes[0]
+    labels = [line.get_label() for line in ax.get_lines()]
+    assert labels[:3] == ["Florence", "modified model", "SPH-calibrated cone"]
+    sweep = view.figures["v_r"][1]["sph_sweep"].data
+    drawn = next(line for line in ax.get_lines() if line.get_label() == "our SPH sweep")
+    np.testing.assert_allclose(drawn.get_xdata(), sweep["v0"])
+    np.testing.assert_allclose(drawn.get_ydata(), sweep["y"])
+    assert [a.get_ylabel() for a in fig.axes] == [
+        view.figures[q][0].yaxis[0].axis_label for q in ("v_r", "e_abs", "cone_radius")]
