@@ -15,8 +15,7 @@ from solver.paper import TABLE_CASES, paper_table, table_speeds
 PAPER_V0 = table_speeds()
 #: the ceramic/backing splits (mm) of figure 15: 3/7, 4/6 and 6/4 (figures 8-13 use the same)
 FIGURE_CASES = ((3.0, 7.0), (4.0, 6.0), (6.0, 4.0))
-_STYLE = {"florence": "-", "modified": "--", "florence-eq3": ":", "consistent": "-.",
-          "sph-calibrated": (0, (5, 1, 1, 1))}
+_STYLE = {"florence": "-", "modified": "--", "florence-eq3": ":", "consistent": "-."}
 
 
 def _speeds(n: int = 120) -> np.ndarray:
