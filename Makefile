@@ -1,6 +1,7 @@
 # Two entry points for a fresh machine (only Python >= 3.11, gcc and git needed):
 #   make serve   set up .venv and serve the dashboard on http://127.0.0.1:5006/app
-#                (the first start runs a small sample SPH simulation into runs/)
+#                (the first start runs the paper's 3/7 mm case at 675 m/s, coarse quarter
+#                model, into runs/ in the background: about two minutes)
 #   make test    set up .venv (and, as root without a browser, Debian's chromium for the
 #                end-to-end browser test) and run the whole test suite
 PYTHON ?= python3
@@ -8,7 +9,7 @@ VENV ?= .venv
 PY := $(VENV)/bin/python
 PORT ?= 5006
 
-.PHONY: serve test venv browser analytic clean
+.PHONY: serve test venv browser analytic notebooks clean
 
 $(VENV)/.installed: pyproject.toml
 	$(PYTHON) -m venv $(VENV)
@@ -32,6 +33,12 @@ browser:
 
 analytic: $(VENV)/.installed
 	$(PY) -m solver analytic --ceramic-mm 3 --backing-mm 7 --compare-paper
+
+# Execute notebooks/*.py (the jupytext sources) in full mode and write the paired .ipynb with
+# their outputs (figures as PNG): what a reader of the repository sees. A few minutes (notebook 2
+# runs an SPH impact).
+notebooks: $(VENV)/.installed
+	$(PY) tools/execute_notebooks.py
 
 test: $(VENV)/.installed browser
 	$(PY) -m pytest
