@@ -26,6 +26,7 @@ def pack_row(m: Material) -> np.ndarray:
     row[sl.BULK] = m.bulk_modulus
     row[sl.CP] = m.specific_heat
     row[sl.TAYLOR_QUINNEY] = m.taylor_quinney
+    row[sl.EROSION_STRAIN] = _cap(m.erosion_strain)
     if m.kind == "metal":
         jc, f, eos = m.johnson_cook, m.jc_failure, m.eos
         row[sl.KIND] = sl.KIND_METAL

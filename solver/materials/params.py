@@ -293,6 +293,11 @@ class Material:
     spall_pressure : float
         Hydrostatic tension (Pa, positive) that fails an intact metal point outright; ``inf``
         (default) leaves spall to the Johnson-Cook failure model.
+    erosion_strain : float
+        Equivalent plastic strain (-) at which a point is eroded: the SPH solver takes it out of
+        every interaction and lets it fly on as a free mass point with its mass, momentum and
+        energy (AUTODYN's "erode on plastic strain" with the inertia of the eroded material
+        retained; docs/numerics_failure.md). ``inf`` (default): no erosion.
     """
 
     name: str
@@ -309,6 +314,7 @@ class Material:
     jh2: JohnsonHolmquist2 | None = None
     taylor_quinney: float = TAYLOR_QUINNEY
     spall_pressure: float = math.inf
+    erosion_strain: float = math.inf
 
     def __post_init__(self):
         if not isinstance(self.name, str) or not self.name.strip():
@@ -330,6 +336,9 @@ class Material:
         if not float(self.spall_pressure) > 0.0:
             raise ValueError(f"spall_pressure must be positive (inf = off), got "
                              f"{self.spall_pressure!r}")
+        if not float(self.erosion_strain) > 0.0:
+            raise ValueError(f"erosion_strain must be positive (inf = off), got "
+                             f"{self.erosion_strain!r}")
         if self.kind == "metal":
             for k, t in (("johnson_cook", JohnsonCookStrength), ("jc_failure", JohnsonCookFailure),
                          ("eos", MieGruneisen)):

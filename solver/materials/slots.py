@@ -66,5 +66,8 @@ JH_EFMIN = 43  #: lower bound of the plastic strain to fracture (-)
 JH_EFMAX = 44  #: upper bound of the plastic strain to fracture (-)
 JH_FS = 45  #: erosion criterion FS of the Abaqus JH-2 input (-); stored, not used by the kernel
 
+# --- erosion (any family) ---------------------------------------------------------------------
+EROSION_STRAIN = 46  #: equivalent plastic strain at which a point is eroded (-); <= 0 or 1e30: off
+
 #: number of slots per material row
-NPARAM = 46
+NPARAM = 47

@@ -6,12 +6,13 @@ clamped plate edge, all degrees of freedom zero).
 
 A symmetry plane ``x_axis = position`` is represented by mirror ghosts: every particle (owned, or
 a ghost made by an earlier plane, so corners are covered) within the search radius of the plane
-is reflected across it, with the normal velocity component reversed and the shear stresses that
-have one index along the normal sign-flipped. Ghosts are chosen when the neighbour list is built
-(:meth:`MirrorGhosts.select`) and refilled from the current owned state at every stage
-(:meth:`MirrorGhosts.fill`), so the ghost set and the neighbour list stay consistent between
-rebuilds. Any object with these two methods (a parallel halo, for instance) can be given to the
-solver in the same place.
+is reflected across it, with the normal component of each vector field (velocity, surface
+normal, crack direction: :data:`GHOST_VECTORS`) reversed and the shear stresses that have one
+index along the normal sign-flipped; scalars (damage among them) are copied. Ghosts are chosen
+when the neighbour list is built (:meth:`MirrorGhosts.select`) and refilled from the current
+owned state at every stage (:meth:`MirrorGhosts.fill`), so the ghost set and the neighbour list
+stay consistent between rebuilds. Any object with these two methods (a parallel halo, for
+instance) can be given to the solver in the same place.
 """
 
 from __future__ import annotations
@@ -23,7 +24,10 @@ import numpy as np
 from .particles import Particles
 
 #: the per-particle arrays the pair loops read from ghosts
-GHOST_FIELDS = ("x", "v", "m", "rho", "h", "body", "mat", "pressure", "S", "sound_speed")
+GHOST_FIELDS = ("x", "v", "m", "rho", "h", "body", "mat", "pressure", "S", "sound_speed",
+                "damage", "eroded", "normal", "colour", "crack")
+#: the ghost fields that are vectors, mirrored like the velocity
+GHOST_VECTORS = ("v", "normal", "crack")
 
 
 def apply_fixed(fixed: np.ndarray, *vectors: np.ndarray) -> None:
@@ -62,7 +66,8 @@ class MirrorGhosts:
     """Mirror ghosts for a list of symmetry planes.
 
     Each ghost is an affine image ``x_g = s * x[src] + t`` of an owned particle (s = +-1 per axis),
-    with ``v_g = s * v[src]`` and S_ab scaled by s_a s_b.
+    with ``v_g = s * v[src]`` (and so every field of :data:`GHOST_VECTORS`) and S_ab scaled by
+    s_a s_b.
     """
 
     def __init__(self, planes: list[SymmetryPlane]):
@@ -103,7 +108,8 @@ class MirrorGhosts:
         src, s = self.src, self.s
         out = {name: getattr(p, name)[src] for name in GHOST_FIELDS}
         out["x"] = s * p.x[src] + self.t
-        out["v"] = s * p.v[src]
+        for name in GHOST_VECTORS:
+            out[name] = s * getattr(p, name)[src]
         shear = np.stack([s[:, 0] * s[:, 1], s[:, 1] * s[:, 2], s[:, 2] * s[:, 0]], axis=1)
         out["S"] = out["S"].copy()
         out["S"][:, 3:] *= shear

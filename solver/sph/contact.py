@@ -1,23 +1,74 @@
 """Contact between different bodies: a repulsive penalty force, never an attractive one.
 
 Particles of different bodies do not see each other in the SPH sums (:mod:`.equations`). Instead,
-a pair (i, j) in different bodies closer than the contact distance r_c pushes apart along the line
-of centres n = (x_i - x_j)/r with
+pairs (i, j) of different bodies push apart by a penalty spring with a dashpot,
 
-    F_n = k d + 2 zeta sqrt(k m_red) min(1, d / (0.05 r_c)) max(0, -v_ij . n) >= 0,
-    d = r_c - r (overlap),
+    k = kappa m_red (c_ij / r_c)^2,   m_red = m_i m_j / (m_i + m_j),
+    r_c = contact_distance dx_ij      (dx_ij = h_ij / h_factor, the initial spacing),
 
-k = kappa m_red (c_ij / r_c)^2, m_red = m_i m_j / (m_i + m_j), r_c = contact_distance dx_ij
-(dx_ij = h_ij / h_factor). The spring term acts only under overlap and the damping term only while
-the pair approaches (ramped in over the first 5 % of r_c so that the force is continuous in
-time, which keeps the leapfrog second order), so the force never pulls the bodies together (no
-tensile sticking) and the bodies separate freely. The damping work heats both particles
-half-and-half, and the spring energy is reported by :func:`contact_energy`, so the energy budget
-stays closed.
+acting only under overlap, the dashpot only while the pair approaches (ramped in over the first
+5 % of r_c, so that the force is continuous in time, which keeps the leapfrog second order). The
+force never pulls the bodies together (no tensile sticking) and the bodies separate freely. The
+damping work heats both particles half-and-half, and the spring energy is reported by
+:func:`contact_energy`, so the energy budget stays closed. ``contact_normal`` chooses how a pair
+measures its overlap and which way it pushes.
+
+``"centres"`` (the earlier law; Campbell, Vignjevic & Libersky 2000 [Campbell2000]): a pair
+closer than r_c pushes along its line of centres x^ = (x_i - x_j)/r with
+
+    F = [k d + 2 zeta sqrt(k m_red) min(1, d / (0.05 r_c)) max(0, -v_ij . x^)] x^,  d = r_c - r.
+
+Two lattice faces sliding over each other then push along lines that tilt by up to 45 degrees
+as the particles pass: a particle-scale roughness that acts as friction (tangential/normal
+impulse 0.08-0.36 in oblique impacts, tests/sph/test_contact.py).
+
+``"surface"`` (default): frictionless. Each particle carries the outward unit normal n of its
+own body's surface and its colour K (the Shepard sum sum_j V_j W_ij over its own body, 1 inside,
+0.77 on a flat lattice face, 0.59 on an edge, 0.45 at a corner: hand sums over the lattice,
+cubic spline at h = 1.3 dx), both from the kinematic stage (:func:`.equations.kinematics`). A
+pair pushes along the normal of the flatter of its two surfaces, the one with the larger K (an
+edge that meets a face takes the face's normal; two faces share the mean of theirs):
+
+    e = (a n_j - (1 - a) n_i) / |...|,   a = min(1, max(0, 1/2 + 5 (K_j - K_i) / (K_i + K_j)))
+
+(a = 1 or 0 once the colours differ by 10 %, edge against face being 13 %; e_ji = -e_ij, so
+momentum is conserved exactly). It measures its overlap across the surfaces, d = r_c - g with
+the normal gap g = x_ij . e, and shares the load with its neighbours on the surface by a weight
+w of the tangential offset t = x_ij - g e: the 2D cubic spline (Monaghan & Lattanzio 1985) of
+smoothing length dx_ij, scaled by dx_ij^2 so that its sum over a square lattice of spacing dx_ij
+is 1 (to 0.6 %, a hand sum: tests/sph/test_contact.py). The pair's energy is U = 1/2 k w d^2 and
+its force the exact gradient (for a given e),
+
+    F_i = k w d e - 1/2 k d^2 w'(|t|) t/|t| + [2 zeta sqrt(k m_red) w ramp max(0, -v_ij . e)] e,
+
+so the contact is conservative as the faces slide, and the energy of a particle on a flat face
+does not depend on where it sits along the face (the sum of w is constant), which is exactly
+the statement that the contact has no tangential force: the tangential terms of the pairs
+cancel over the face. A particle on an aligned lattice face pushes as it did under the earlier
+law (the weights of its partners, all at the same gap, add to 1). Used where 0 < g < r_c
+(the pair lies the right way round across the surfaces); a particle without a normal (inside its
+body) takes the other's; where neither has one (deep interpenetration) or the weighted normals
+cancel, a pair falls back to the line of centres. The tangential weight reaches 2 dx_ij, inside the
+neighbour search radius 2h for h_factor >= 1.12 (r_c = dx). The normal that the simple projection of
+the line-of-centres force would use, the mean (n_j - n_i)/2 everywhere, tilts by 23 degrees at an
+edge and there measures gaps to the neighbours' partners 0.4 dx too short: edge particles then
+carried 3 times the load and the energy budget drifted by 3 % in the oblique impact; projecting the
+line-of-centres force itself (keeping its corrugated magnitude) drifted it by 16-39 % (a particle
+riding up the bumps gains normal energy that no tangential force paid for).
+
+Friction is then a stated input, ``contact_friction`` mu (default 0): a force opposing the
+tangential slip v_t = v_ij - (v_ij . e) e, of magnitude min(mu F_n, 2 sqrt(k m_red) w |v_t|)
+with F_n the pair's normal force, i.e. Coulomb's law regularised at small slip by a critically
+damped tangential dashpot (the normal dashpot's coefficient, which the CFL step resolves). Its
+work heats both particles.
 
 Choice for the target: the ceramic and the aluminium backing are **bonded** (one body, two
 materials, full SPH interaction across the interface, as an adhesive joint), and the projectile is
 a separate body in contact with the target. tests/sph/test_contact.py shows both behaviours.
+Eroded particles (``PairArrays.state``) are in contact with nothing.
+
+.. [Campbell2000] J. Campbell, R. Vignjevic, L. Libersky, "A contact algorithm for smoothed
+   particle hydrodynamics", CMAME 184 (2000) 49.
 """
 
 from __future__ import annotations
@@ -29,57 +80,132 @@ import numpy as np
 from numba import njit, prange
 
 from .equations import _reduce, _rows
+from .pairs import ERODED
 
 #: overlap (fraction of r_c) over which the contact damping is ramped in
 DAMPING_RAMP = 0.05
+
+
+#: length of a n_j - (1 - a) n_i from which it gives the contact direction (module docstring)
+NORMALS_MIN = 0.5
+#: slope of the weight a of the flatter surface's normal in the colour contrast (module docstring)
+FLATTER_SLOPE = 5.0
+#: 2D cubic-spline normalisation 10 / (7 pi) (Monaghan & Lattanzio 1985)
+SIGMA_2D = 10.0 / (7.0 * math.pi)
+
+
+@njit(cache=True, inline="always")
+def tangential_weight(q):
+    """(w, dw/dq) of the tangential weight at q = |t| / dx: dx^2 W_2D(|t|, h = dx), support 2."""
+    if q >= 2.0:
+        return 0.0, 0.0
+    if q < 1.0:
+        return (SIGMA_2D * (1.0 - 1.5 * q * q + 0.75 * q * q * q),
+                SIGMA_2D * (-3.0 * q + 2.25 * q * q))
+    u = 2.0 - q
+    return SIGMA_2D * 0.25 * u * u * u, -SIGMA_2D * 0.75 * u * u
 
 
 class ContactParameters(NamedTuple):
     """The contact law's parameters (:class:`~solver.sph.SPHParameters`' ``contact_*``).
 
     ``distance``: r_c in initial spacings; ``h_factor``: h / dx; ``stiffness``: kappa;
-    ``damping``: zeta, the fraction of critical damping.
+    ``damping``: zeta, the fraction of critical damping; ``surface``: 1.0 to push along the
+    surface normals, 0.0 along the line of centres; ``friction``: Coulomb's mu.
     """
 
     distance: float
     h_factor: float
     stiffness: float
     damping: float
+    surface: float
+    friction: float
 
 
 def contact_parameters(params) -> ContactParameters:
     """The :class:`ContactParameters` of an :class:`~solver.sph.SPHParameters` (as floats)."""
     return ContactParameters(float(params.contact_distance), float(params.h_factor),
-                             float(params.contact_stiffness), float(params.contact_damping))
+                             float(params.contact_stiffness), float(params.contact_damping),
+                             1.0 if params.contact_normal == "surface" else 0.0,
+                             float(params.contact_friction))
 
 
 @njit(cache=True, inline="always", error_model="numpy")
 def _pair(i, j, f, prm, zeta):
-    """(F_n, spring energy, damping power, nx, ny, nz) of a cross-body pair, F_n >= 0.
+    """(force on i (3), spring energy, dissipated power) of a cross-body pair.
 
-    ``zeta`` is the damping used (``prm.damping``, or 0 for the spring alone).
+    ``zeta`` is the damping used (``prm.damping``, or 0 for the spring alone); the force and
+    energy are the module docstring's, the power the damping and friction work, >= 0.
     """
-    x, v, m, h, c = f.x, f.v, f.m, f.h, f.sound_speed
+    x, v, m, h, c, nrm, col = f.x, f.v, f.m, f.h, f.sound_speed, f.normal, f.colour
     d0 = x[i, 0] - x[j, 0]
     d1 = x[i, 1] - x[j, 1]
     d2 = x[i, 2] - x[j, 2]
-    r = math.sqrt(d0 * d0 + d1 * d1 + d2 * d2)
-    rc = prm.distance * 0.5 * (h[i] + h[j]) / prm.h_factor
-    if r >= rc or r == 0.0:
-        return 0.0, 0.0, 0.0, 0.0, 0.0, 0.0
-    n0 = d0 / r
-    n1 = d1 / r
-    n2 = d2 / r
+    r2 = d0 * d0 + d1 * d1 + d2 * d2
+    dx = 0.5 * (h[i] + h[j]) / prm.h_factor
+    rc = prm.distance * dx
+    # out of reach: beyond r_c, or beyond the tangential weight's support 2 dx as well
+    if r2 >= rc * rc + (4.0 * dx * dx if prm.surface != 0.0 else 0.0) or r2 == 0.0:
+        return 0.0, 0.0, 0.0, 0.0, 0.0
+    r = math.sqrt(r2)
+    # line of centres: e = x^, overlap rc - r, no tangential weight
+    e0, e1, e2 = d0 / r, d1 / r, d2 / r
+    gap, w, dw, q = r, 1.0, 0.0, 0.0
+    t0 = t1 = t2 = 0.0
+    if prm.surface != 0.0:
+        if nrm[j, 0] == 0.0 and nrm[j, 1] == 0.0 and nrm[j, 2] == 0.0:
+            a = 0.0  # j has no normal: i's alone (none at all: s = 0, the line of centres)
+        elif nrm[i, 0] == 0.0 and nrm[i, 1] == 0.0 and nrm[i, 2] == 0.0:
+            a = 1.0
+        else:
+            a = min(1.0, max(0.0, 0.5 + FLATTER_SLOPE * (col[j] - col[i]) / (col[i] + col[j])))
+        s0 = a * nrm[j, 0] - (1.0 - a) * nrm[i, 0]
+        s1 = a * nrm[j, 1] - (1.0 - a) * nrm[i, 1]
+        s2 = a * nrm[j, 2] - (1.0 - a) * nrm[i, 2]
+        s = math.sqrt(s0 * s0 + s1 * s1 + s2 * s2)
+        if s >= NORMALS_MIN:
+            e0, e1, e2 = s0 / s, s1 / s, s2 / s
+            gap = d0 * e0 + d1 * e1 + d2 * e2
+            if gap <= 0.0:
+                return 0.0, 0.0, 0.0, 0.0, 0.0
+            t0, t1, t2 = d0 - gap * e0, d1 - gap * e1, d2 - gap * e2
+            q = math.sqrt(t0 * t0 + t1 * t1 + t2 * t2) / dx
+            w, dw = tangential_weight(q)
+    if gap >= rc or w == 0.0:
+        return 0.0, 0.0, 0.0, 0.0, 0.0
     m_red = m[i] * m[j] / (m[i] + m[j])
     cij = 0.5 * (c[i] + c[j])
     k = prm.stiffness * m_red * (cij / rc) ** 2
-    overlap = rc - r
-    vn = (v[i, 0] - v[j, 0]) * n0 + (v[i, 1] - v[j, 1]) * n1 + (v[i, 2] - v[j, 2]) * n2
+    overlap = rc - gap
+    energy = 0.5 * k * w * overlap * overlap
+    u0 = v[i, 0] - v[j, 0]
+    u1 = v[i, 1] - v[j, 1]
+    u2 = v[i, 2] - v[j, 2]
+    vn = u0 * e0 + u1 * e1 + u2 * e2
     f_damp = 0.0
     if vn < 0.0:
         ramp = min(1.0, overlap / (DAMPING_RAMP * rc))
-        f_damp = -2.0 * zeta * math.sqrt(k * m_red) * ramp * vn
-    return k * overlap + f_damp, 0.5 * k * overlap * overlap, -f_damp * vn, n0, n1, n2
+        f_damp = -2.0 * zeta * math.sqrt(k * m_red) * w * ramp * vn
+    fn = k * w * overlap + f_damp
+    f0, f1, f2 = fn * e0, fn * e1, fn * e2
+    if q > 0.0:  # -dU/dx_i along the tangential offset: -1/2 k d^2 (dw/dq) t / (|t| dx)
+        ft = -0.5 * k * overlap * overlap * dw / (q * dx * dx)
+        f0 += ft * t0
+        f1 += ft * t1
+        f2 += ft * t2
+    power = -f_damp * vn
+    if prm.friction > 0.0:
+        s0 = u0 - vn * e0
+        s1 = u1 - vn * e1
+        s2 = u2 - vn * e2
+        vt = math.sqrt(s0 * s0 + s1 * s1 + s2 * s2)
+        if vt > 0.0:
+            fr = min(prm.friction * fn, 2.0 * math.sqrt(k * m_red) * w * vt)
+            f0 -= fr * s0 / vt
+            f1 -= fr * s1 / vt
+            f2 -= fr * s2 / vt
+            power += fr * vt
+    return f0, f1, f2, energy, power
 
 
 @njit(cache=True, parallel=True, error_model="numpy")
@@ -91,26 +217,26 @@ def contact_rate(pairs, f, prm, nchunk=1):
     pushes both ends (a ghost end only feels it on its owner).
     """
     n_owned, offsets, indices = pairs
-    m, body = f.m, f.body
+    m, body, state = f.m, f.body, f.state
     buf = np.zeros((nchunk, n_owned, 4))
     for ch in prange(nchunk):
         lo, hi = _rows(ch, nchunk, n_owned)
         for i in range(lo, hi):
             for k in range(offsets[i], offsets[i + 1]):
                 j = indices[k]
-                if body[j] == body[i]:
+                if body[j] == body[i] or (state[i] | state[j]) & ERODED:
                     continue
-                force, _e, power, n0, n1, n2 = _pair(i, j, f, prm, prm.damping)
-                if force == 0.0:
+                f0, f1, f2, _e, power = _pair(i, j, f, prm, prm.damping)
+                if f0 == 0.0 and f1 == 0.0 and f2 == 0.0:
                     continue
-                buf[ch, i, 0] += force * n0 / m[i]
-                buf[ch, i, 1] += force * n1 / m[i]
-                buf[ch, i, 2] += force * n2 / m[i]
+                buf[ch, i, 0] += f0 / m[i]
+                buf[ch, i, 1] += f1 / m[i]
+                buf[ch, i, 2] += f2 / m[i]
                 buf[ch, i, 3] += 0.5 * power / m[i]
                 if j < n_owned:
-                    buf[ch, j, 0] -= force * n0 / m[j]
-                    buf[ch, j, 1] -= force * n1 / m[j]
-                    buf[ch, j, 2] -= force * n2 / m[j]
+                    buf[ch, j, 0] -= f0 / m[j]
+                    buf[ch, j, 1] -= f1 / m[j]
+                    buf[ch, j, 2] -= f2 / m[j]
                     buf[ch, j, 3] += 0.5 * power / m[j]
     out = _reduce(buf)
     return out[:, :3].copy(), out[:, 3].copy()
@@ -124,13 +250,13 @@ def contact_energy(pairs, f, prm):
     mirrored part of the model.
     """
     n_owned, offsets, indices = pairs
-    body = f.body
+    body, state = f.body, f.state
     e = np.zeros(n_owned)
     for i in prange(n_owned):
         for k in range(offsets[i], offsets[i + 1]):
             j = indices[k]
-            if body[j] == body[i]:
+            if body[j] == body[i] or (state[i] | state[j]) & ERODED:
                 continue
-            _f, ej, _p, _a, _b, _c = _pair(i, j, f, prm, 0.0)
+            _f0, _f1, _f2, ej, _p = _pair(i, j, f, prm, 0.0)
             e[i] += ej if j < n_owned else 0.5 * ej
     return e.sum()

@@ -12,6 +12,24 @@ iteration, no races) that are summed at the end; ``nchunk`` (default 1, serial) 
 :func:`n_chunks` gives for the numba thread count. Only pairs in the same
 body interact here; different bodies meet through :mod:`solver.sph.contact`.
 
+Cracks (``PairArrays.state``, :mod:`solver.sph.pairs`). *Crack material* is fully failed
+(damage >= 1) and carries no pressure (p <= 0: stretched, its tension clamped away by the material
+update). A pair *opens a crack* when it separates (v_ij . x_ij > 0) and either one of its two
+particles is crack material, or failed material lies between them (both see crack material
+towards the other, :func:`_facing`: across a single failed plane the intact particles on either
+side are 2 spacings apart, inside the kernel's reach). Such a pair is left out of the momentum
+equation and of the velocity gradient (so of the continuity equation and of the stress power):
+it carries no force and is no strain, the same pairs in both, so the energy budget stays closed,
+and an intact particle next to a crack does not feel the separating material as strain. Every
+other pair acts as before: failed material under pressure (crushed) pushes, closing pairs push,
+so crushed material stays incompressible and a crack closes again under compression. The test
+reads the state of both particles symmetrically, so it is the same seen from i or j (momentum
+is conserved exactly, and a halo rank decides as the owner does). It reads no stress: a test on
+the pair's own stress bracket would switch the pair on and off from step to step as the face
+particle's stress rings about zero (each switch puts a strain step into it that its force never
+worked for), which drifts the energy; crack material's pressure changes only as its density
+does. Eroded particles take part in nothing.
+
 References
 ----------
 .. [Monaghan1992] J. J. Monaghan, "Smoothed particle hydrodynamics", ARA&A 30 (1992) 543.
@@ -21,6 +39,8 @@ References
    6641.
 .. [Bonet1999] J. Bonet, T.-S. L. Lok, "Variational and momentum preservation aspects of SPH
    formulations", CMAME 180 (1999) 97.
+.. [Benz1995] W. Benz, E. Asphaug, "Simulations of brittle solids using smooth particle
+   hydrodynamics", Comput. Phys. Commun. 87 (1995) 253.
 """
 
 from __future__ import annotations
@@ -31,7 +51,8 @@ from typing import NamedTuple
 import numpy as np
 from numba import get_num_threads, njit, prange
 
-from .kernels import kernel_pair, w_shape
+from .kernels import SIGMA, kernel_pair, w_shape
+from .pairs import ERODED, NEAR_OPEN, OPEN
 
 # index of tensor component (a, b) in the [6] storage xx, yy, zz, xy, yz, zx
 _VOIGT = np.array([[0, 3, 5], [3, 1, 4], [5, 4, 2]], np.int64)
@@ -73,14 +94,14 @@ def correction_matrix(pairs, f, kid, nchunk=1):
     whose moment matrix is singular (too few neighbours) get I.
     """
     n_owned, offsets, indices = pairs
-    x, m, rho, h, body = f.x, f.m, f.rho, f.h, f.body
+    x, m, rho, h, body, state = f.x, f.m, f.rho, f.h, f.body, f.state
     buf = np.zeros((nchunk, n_owned, 6))
     for c in prange(nchunk):
         lo, hi = _rows(c, nchunk, n_owned)
         for i in range(lo, hi):
             for k in range(offsets[i], offsets[i + 1]):
                 j = indices[k]
-                if body[j] != body[i]:
+                if body[j] != body[i] or (state[i] | state[j]) & ERODED:
                     continue
                 d0 = x[i, 0] - x[j, 0]
                 d1 = x[i, 1] - x[j, 1]
@@ -109,22 +130,85 @@ def correction_matrix(pairs, f, kid, nchunk=1):
     return B
 
 
-@njit(cache=True, parallel=True, error_model="numpy", fastmath=True)
-def velocity_gradient(pairs, f, B, use_correction, kid, nchunk=1):
-    """Velocity gradient L_ab = dv_a/dx_b = sum_j V_j (v_j - v_i)_a (B_i grad_i W_ij)_b.
+#: cosine of the half-angle of the cone in which a particle sees failed material "towards" a
+#: neighbour (:func:`_facing`): 60 degrees. Across one failed lattice plane the pairs of intact
+#: particles make at most 35 degrees with the plane's normal (offsets (1, 1, 2) dx), pairs on one
+#: side of it at least 45 degrees (offsets (1, 0, 1) dx, and then only one end sees the crack
+#: towards the other); 60 degrees lies between, with room for rough cracks. A choice of this
+#: solver (docs/numerics_failure.md), not a published constant.
+CRACK_COS = 0.5
 
-    V_j = m_j / rho_j [Libersky1993]; B is used only when ``use_correction``; ``kid`` is the
-    kernel id (:data:`solver.sph.kernels.KERNEL_IDS`). Half neighbour list ``pairs``: the pair
-    product P = (v_j - v_i) (x) grad_i W_ij is the same seen from j, so it is added to L_i with
-    V_j and to L_j with V_i. Returns (n_owned, 3, 3) [1/s].
+
+@njit(cache=True, inline="always")
+def _facing(crack, i, j, d0, d1, d2, r):
+    """Whether failed material lies between i and j: each sees it towards the other.
+
+    ``crack`` holds unit directions to each particle's failed neighbours; d = x_i - x_j.
+    """
+    ci = -(crack[i, 0] * d0 + crack[i, 1] * d1 + crack[i, 2] * d2)
+    cj = crack[j, 0] * d0 + crack[j, 1] * d1 + crack[j, 2] * d2
+    return ci >= CRACK_COS * r and cj >= CRACK_COS * r
+
+
+@njit(cache=True, inline="always")
+def _opens(f, i, j, d0, d1, d2, r):
+    """Whether the pair opens a crack (module docstring), d = x_i - x_j; symmetric in (i, j)."""
+    si = f.state[i]
+    sj = f.state[j]
+    if not ((si | sj) & OPEN or (si & sj & NEAR_OPEN and _facing(f.crack, i, j, d0, d1, d2,
+                                                                    r))):
+        return False
+    v = f.v
+    return (v[i, 0] - v[j, 0]) * d0 + (v[i, 1] - v[j, 1]) * d1 + (v[i, 2] - v[j, 2]) * d2 > 0.0
+
+
+@njit(cache=True, parallel=True, error_model="numpy", fastmath=True)
+def kinematics(pairs, f, B, use_correction, kid, nchunk=1, slot=None, cracks=False):
+    """Velocity gradient of the owned rows; colour and its gradients where asked for.
+
+    L_ab = dv_a/dx_b = sum_j V_j (v_j - v_i)_a (B_i grad_i W_ij)_b with V_j = m_j / rho_j
+    [Libersky1993]; B is used only when ``use_correction``; ``kid`` is the kernel id
+    (:data:`solver.sph.kernels.KERNEL_IDS`). Half neighbour list ``pairs``: the pair product
+    P = (v_j - v_i) (x) grad_i W_ij is the same seen from j, so it is added to L_i with V_j and to
+    L_j with V_i. Pairs that open a crack are left out (module docstring), pairs with an eroded
+    particle are left out of everything.
+
+    Over the same pairs of one body, for the owned rows i with ``slot[i] >= 0`` (the particles
+    near another body, which the contact needs; ``None``: none), the colour K_i = sum_j V_j W_ij
+    (the Shepard sum, i itself included: 1 inside, less at a surface) and the colour gradient
+    G_i = sum_j V_j grad_i W_ij (points into the body; its opposite is the surface normal,
+    :func:`unit_normals`), in row ``slot[i]`` of the returned ``KG``. With ``cracks`` (some
+    particle is crack material or eroded), for every owned row the crack-colour gradient
+    C_i = sum_{j crack material or eroded} V_j grad_i W_ij, which points from i towards that
+    material (the ``crack`` direction of the next stages; eroded particles still mark where
+    material went). Both sums cost nothing where they are not asked for.
+
+    Returns
+    -------
+    L : (n_owned, 3, 3) [1/s]
+    KG : (number of slots, 4): K [-], then G [1/m]
+    C : (n_owned, 3) [1/m], or (0, 3) without ``cracks``
     """
     n_owned, offsets, indices = pairs
-    x, v, m, rho, h, body = f.x, f.v, f.m, f.rho, f.h, f.body
+    x, v, m, rho, h, body, state = f.x, f.v, f.m, f.rho, f.h, f.body, f.state
+    gone = OPEN | ERODED
+    if slot is None:
+        slots = np.full(n_owned, -1, np.int32)
+    else:
+        slots = slot
+    n_slot = 0
+    for i in range(n_owned):
+        if slots[i] >= n_slot:
+            n_slot = slots[i] + 1
     buf = np.zeros((nchunk, n_owned, 9))
+    kg = np.zeros((nchunk, n_slot, 4))
+    cb = np.zeros((nchunk, n_owned if cracks else 0, 3))
     for c in prange(nchunk):
         lo, hi = _rows(c, nchunk, n_owned)
         for i in range(lo, hi):
             bi = body[i]
+            si = state[i]
+            qi = slots[i]
             vi = m[i] / rho[i]
             l0 = l1 = l2 = l3 = l4 = l5 = l6 = l7 = l8 = 0.0
             for k in range(offsets[i], offsets[i + 1]):
@@ -134,15 +218,42 @@ def velocity_gradient(pairs, f, B, use_correction, kid, nchunk=1):
                 d0 = x[i, 0] - x[j, 0]
                 d1 = x[i, 1] - x[j, 1]
                 d2 = x[i, 2] - x[j, 2]
-                g, _w = kernel_pair(math.sqrt(d0 * d0 + d1 * d1 + d2 * d2),
-                                    2.0 / (h[i] + h[j]), kid)
+                r = math.sqrt(d0 * d0 + d1 * d1 + d2 * d2)
+                inv_h = 2.0 / (h[i] + h[j])
+                g, w = kernel_pair(r, inv_h, kid)
                 if g == 0.0:
                     continue
                 g0, g1, g2 = g * d0, g * d1, g * d2
+                vj = m[j] / rho[j]
+                sj = state[j]
+                if si | sj:
+                    if cracks:  # crack-colour gradient
+                        if sj & gone and not si & ERODED:
+                            cb[c, i, 0] += vj * g0
+                            cb[c, i, 1] += vj * g1
+                            cb[c, i, 2] += vj * g2
+                        if si & gone and not sj & ERODED and j < n_owned:
+                            cb[c, j, 0] -= vi * g0
+                            cb[c, j, 1] -= vi * g1
+                            cb[c, j, 2] -= vi * g2
+                    if (si | sj) & ERODED or _opens(f, i, j, d0, d1, d2, r):
+                        continue
+                qj = slots[j] if j < n_owned else -1
+                if qi >= 0 or qj >= 0:  # colour and its gradient near another body
+                    wij = SIGMA[kid] * inv_h * inv_h * inv_h * w
+                    if qi >= 0:
+                        kg[c, qi, 0] += vj * wij
+                        kg[c, qi, 1] += vj * g0
+                        kg[c, qi, 2] += vj * g1
+                        kg[c, qi, 3] += vj * g2
+                    if qj >= 0:
+                        kg[c, qj, 0] += vi * wij
+                        kg[c, qj, 1] -= vi * g0
+                        kg[c, qj, 2] -= vi * g1
+                        kg[c, qj, 3] -= vi * g2
                 u0, u1, u2 = v[j, 0] - v[i, 0], v[j, 1] - v[i, 1], v[j, 2] - v[i, 2]
                 p = (u0 * g0, u0 * g1, u0 * g2, u1 * g0, u1 * g1, u1 * g2,
                      u2 * g0, u2 * g1, u2 * g2)
-                vj = m[j] / rho[j]
                 l0 += vj * p[0]
                 l1 += vj * p[1]
                 l2 += vj * p[2]
@@ -164,11 +275,80 @@ def velocity_gradient(pairs, f, B, use_correction, kid, nchunk=1):
             buf[c, i, 6] += l6
             buf[c, i, 7] += l7
             buf[c, i, 8] += l8
+            if qi >= 0:  # i's own term of the colour, w(0) = 1
+                kg[c, qi, 0] += SIGMA[kid] / (h[i] * h[i] * h[i]) * vi
     L = _reduce(buf).reshape((n_owned, 3, 3))
     if use_correction:
         for i in prange(n_owned):
             L[i] = L[i] @ B[i].T  # sum_j dv_a (B grad)_b = sum_c (sum_j dv_a grad_c) B_bc
+    return L, _reduce(kg), _reduce(cb)
+
+
+@njit(cache=True)
+def velocity_gradient(pairs, f, B, use_correction, kid, nchunk=1):
+    """The velocity gradient (n_owned, 3, 3) [1/s] of :func:`kinematics` alone."""
+    L, _kg, _c = kinematics(pairs, f, B, use_correction, kid, nchunk)
     return L
+
+
+#: colour-gradient magnitude, in units of 1/h, under which a particle has no surface normal.
+#: On a cubic lattice with the cubic spline at h = 1.3 dx the face layer of a flat surface has
+#: h |G| = 0.59 and the layer below it 0.058 (a hand sum over the lattice, tests/sph/
+#: test_contact.py); 0.2 keeps the face layer (and edges, corners: larger) and drops the rest.
+SURFACE_GRADIENT_MIN = 0.2
+
+
+@njit(cache=True, parallel=True)
+def unit_normals(KG, slot, C, h):
+    """Colour, unit normal and unit crack direction of each owned row, from :func:`kinematics`.
+
+    Row i takes K and the normal -G/|G| (outward; 0 where h |G| < :data:`SURFACE_GRADIENT_MIN`)
+    from ``KG[slot[i]]``, or 0 and no normal where ``slot[i] < 0``; its crack direction is
+    C_i/|C_i| (0 where C_i = 0, and everywhere when C has no rows).
+    """
+    n = slot.shape[0]
+    colour = np.zeros(n)
+    normal = np.zeros((n, 3))
+    crack = np.zeros((n, 3))
+    for i in prange(n):
+        q = slot[i]
+        if q >= 0:
+            colour[i] = KG[q, 0]
+            g = math.sqrt(KG[q, 1] ** 2 + KG[q, 2] ** 2 + KG[q, 3] ** 2)
+            if g * h[i] >= SURFACE_GRADIENT_MIN:
+                for a in range(3):
+                    normal[i, a] = -KG[q, 1 + a] / g
+        if C.shape[0] > 0:
+            c = math.sqrt(C[i, 0] ** 2 + C[i, 1] ** 2 + C[i, 2] ** 2)
+            if c > 0.0:
+                for a in range(3):
+                    crack[i, a] = C[i, a] / c
+    return colour, normal, crack
+
+
+@njit(cache=True)
+def contact_slots(pairs, body):
+    """Compact slot (int32, -1 if none) of each owned row with a neighbour of another body.
+
+    These are the particles that can meet another body before the neighbour list is rebuilt,
+    the only ones whose colour and normal :func:`kinematics` needs to sum.
+    """
+    n_owned, offsets, indices = pairs
+    near = np.zeros(n_owned, np.bool_)
+    for i in range(n_owned):
+        for k in range(offsets[i], offsets[i + 1]):
+            j = indices[k]
+            if body[j] != body[i]:
+                near[i] = True
+                if j < n_owned:
+                    near[j] = True
+    slot = np.full(n_owned, -1, np.int32)
+    n = 0
+    for i in range(n_owned):
+        if near[i]:
+            slot[i] = n
+            n += 1
+    return slot
 
 
 @njit(cache=True)
@@ -324,9 +504,11 @@ def momentum_rate(pairs, f, sigma, R, prm, kid, nchunk=1):
     :class:`MomentumParameters`. The
     bracket T_ij is symmetric in (i, j) and grad_j W_ji = -grad_i W_ij, so with a half
     neighbour list each pair adds m_j T.grad to i and -m_i T.grad to j: total momentum is
-    conserved to round-off. Also returns the heating by the pair terms that are not stress
-    work, q_i = 1/2 sum_j m_j v_ij . (Pi_ij I - f^n (R_i + R_j)) . grad_i W_ij [W/kg] (AV heating
-    and artificial-stress work, half to each particle of a pair), for :func:`energy_rate`.
+    conserved to round-off. Pairs with an eroded particle, and pairs that open a crack (module
+    docstring), carry no force. Also returns the heating by the pair terms that
+    are not stress work, q_i = 1/2 sum_j m_j v_ij . (Pi_ij I - f^n (R_i + R_j)) . grad_i W_ij
+    [W/kg] (AV heating and artificial-stress work, half to each particle of a pair), for
+    :func:`energy_rate`.
 
     Returns
     -------
@@ -335,7 +517,7 @@ def momentum_rate(pairs, f, sigma, R, prm, kid, nchunk=1):
     av_heating : (n_owned,) [W/kg], the AV part of ``dissipation``
     """
     n_owned, offsets, indices = pairs
-    x, v, m, rho, h, body, c = f
+    x, v, m, rho, h, body, c, state = f.x, f.v, f.m, f.rho, f.h, f.body, f.sound_speed, f.state
     alpha, beta, eta2, h_factor, n_as = prm
     A = _stress_over_rho2(sigma, rho)
     inv_w_dx = 1.0 / w_shape(1.0 / h_factor, kid)
@@ -353,6 +535,10 @@ def momentum_rate(pairs, f, sigma, R, prm, kid, nchunk=1):
                 g, w = kernel_pair(math.sqrt(r2), 1.0 / hij, kid)
                 if g == 0.0:
                     continue
+                if state[i] | state[j]:  # eroded, or opening a crack: no force
+                    if ((state[i] | state[j]) & ERODED
+                            or _opens(f, i, j, dx, dy, dz, math.sqrt(r2))):
+                        continue
                 gx, gy, gz = g * dx, g * dy, g * dz                       # grad_i W_ij
                 vx, vy, vz = v[i, 0] - v[j, 0], v[i, 1] - v[j, 1], v[i, 2] - v[j, 2]
                 pi = _av_pi(vx * dx + vy * dy + vz * dz, r2, hij, 0.5 * (c[i] + c[j]),

@@ -18,6 +18,13 @@ This is the central-difference scheme of explicit solid codes written with synch
 velocities; it needs one pair loop for the kinematics and one for the forces per step. The
 stress is advanced once per step with the midpoint strain rate, which is what the material
 update's interface (S updated in place over dt) expects.
+
+The kinematic stage also gives each particle its body's outward surface normal and the
+direction to its failed neighbours (``normal``, ``crack``: :func:`.equations.kinematics`), which
+the next force stage (contact normal, cracks) and the next kinematic stage (cracks) read. After
+the material update, a particle whose equivalent plastic strain reaches its material's
+``erosion_strain`` is eroded (``eroded``): from then on it takes part in no pair and flies on
+with its mass, momentum and energy (docs/numerics_failure.md).
 """
 
 from __future__ import annotations
@@ -27,13 +34,22 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from solver.materials import slots
 from solver.materials.state import Deformation, MaterialResponse, MaterialState
 
 from . import contact, equations
 from .boundaries import GHOST_FIELDS, apply_fixed
 from .kernels import SUPPORT, kernel_id
 from .neighbours import build_neighbours, max_displacement
-from .pairs import NeighbourList, PairArrays
+from .pairs import (
+    ERODED,
+    GATHERED,
+    OPEN,
+    STATE_SOURCES,
+    NeighbourList,
+    PairArrays,
+    make_pair_arrays,
+)
 from .parameters import SPHParameters
 from .particles import Particles
 
@@ -94,6 +110,9 @@ class Solver:
         self._momentum = equations.momentum_parameters(params)
         self._contact = contact.contact_parameters(params)
         self.material_params = np.ascontiguousarray(material_params, dtype=np.float64)
+        limit = self.material_params[:, slots.EROSION_STRAIN]
+        # 0 (a table without the slot set) and the packed "no cap" 1e30 mean no erosion
+        self._erosion = np.where((limit > 0.0) & (limit < 1e29), limit, np.inf)
         self.material_update = material_update
         self.ghosts = ghosts
         self.timings = dict.fromkeys(PHASES, 0.0)
@@ -103,6 +122,7 @@ class Solver:
         self._n = -1
         self._offsets = None
         self._indices = None
+        self._slots = None
         self._x_build = None
         self._div_v = None
         self._skin = 0.0
@@ -122,6 +142,7 @@ class Solver:
         self.timings["material"] += time.perf_counter() - t0
         self._build(p)
         self._div_v = np.zeros(len(p))
+        self.kinematic_rates(p)  # the surface normals and crack directions of the initial state
         forces = self.force_rates(p)
         p.accel = forces.accel
         p.heat_rate = forces.dissipation + forces.contact_heating
@@ -147,8 +168,10 @@ class Solver:
         self._skin = self.params.skin * h_max
         if self.ghosts is not None:
             self.ghosts.select(p, SUPPORT * h_max + self._skin)
-        x, h = self._gather(p, ("x", "h"))
+        x, h, body = self._gather(p, ("x", "h", "body"))
         self._offsets, self._indices = build_neighbours(x, h, len(p), self._skin)
+        self._slots = equations.contact_slots(
+            NeighbourList(len(p), self._offsets, self._indices), body)
         self._x_build = p.x.copy()
         self._n = len(p)
         self.rebuilds += 1
@@ -174,18 +197,32 @@ class Solver:
         g = self.ghosts.fill(p)
         return [np.concatenate([getattr(p, n), g[n]]) for n in names]
 
+    def _pair_arrays(self, p: Particles, extra=()) -> tuple[PairArrays, list[np.ndarray]]:
+        """The :class:`PairArrays` of the owned rows and ghosts, and the ``extra`` fields'."""
+        names = tuple(dict.fromkeys((*GATHERED, *STATE_SOURCES, *extra)))
+        arrays = dict(zip(names, self._gather(p, names), strict=True))
+        return (make_pair_arrays(arrays, self.params.crack_opening),
+                [arrays[name] for name in extra])
+
     # -- rates ---------------------------------------------------------------------------------
     def kinematic_rates(self, p: Particles) -> KinematicRates:
-        """Velocity gradient, strain rate, spin and density rate of the current state."""
+        """Velocity gradient, strain rate, spin and density rate of the current state.
+
+        Also sets ``p.colour``, ``p.normal`` (of the particles with a neighbour of another
+        body; 0 elsewhere) and ``p.crack`` (:func:`.equations.kinematics`,
+        :func:`.equations.unit_normals`) for the stages that follow.
+        """
         t0 = time.perf_counter()
-        f = PairArrays(*self._gather(p, PairArrays._fields))
+        f, _ = self._pair_arrays(p)
         pairs = NeighbourList(len(p), self._offsets, self._indices)
         if self.params.use_correction:
             B = equations.correction_matrix(pairs, f, self._kid, equations.n_chunks())
         else:
             B = np.zeros((0, 3, 3))
-        L = equations.velocity_gradient(pairs, f, B, self.params.use_correction, self._kid,
-                                        equations.n_chunks())
+        cracks = bool(np.any(f.state & (OPEN | ERODED)))
+        L, KG, C = equations.kinematics(pairs, f, B, self.params.use_correction, self._kid,
+                                        equations.n_chunks(), self._slots, cracks)
+        p.colour, p.normal, p.crack = equations.unit_normals(KG, self._slots, C, p.h)
         D, W = equations.strain_rate_and_spin(L)
         rho_dot = equations.continuity_rate(p.rho, L)
         self.timings["forces"] += time.perf_counter() - t0
@@ -202,10 +239,9 @@ class Solver:
         if v_end is not None:
             v_saved = p.v
             p.v = v_end
-        *arrays, pressure, S = self._gather(p, (*PairArrays._fields, "pressure", "S"))
+        f, (pressure, S) = self._pair_arrays(p, ("pressure", "S"))
         if v_end is not None:
             p.v = v_saved
-        f = PairArrays(*arrays)
         pairs = NeighbourList(len(p), self._offsets, self._indices)
         sigma = equations.total_stress(pressure, S)
         R = equations.artificial_stress(sigma, f.rho, self.params.art_stress_eps)
@@ -276,8 +312,14 @@ class Solver:
                              Deformation(kin.D, kin.W), dt,
                              MaterialResponse(p.pressure, p.sound_speed, plastic))
         p.plastic_work += plastic
+        self._erode(p)
         self.timings["material"] += time.perf_counter() - t0
         return sigma_n, rho_mid
+
+    def _erode(self, p: Particles) -> None:
+        """Mark eroded the particles whose plastic strain reached their erosion strain."""
+        if np.isfinite(self._erosion).any():
+            p.eroded |= p.eps_p >= self._erosion[p.mat]
 
     def _advance_energy(self, p, kin, forces, sigma_n, rho_mid, dt) -> None:
         t0 = time.perf_counter()
@@ -297,7 +339,7 @@ class Solver:
         """Energy stored in the contact springs now [J]."""
         if self._n != len(p):
             self.initialise(p)
-        f = PairArrays(*self._gather(p, PairArrays._fields))
+        f, _ = self._pair_arrays(p)
         pairs = NeighbourList(len(p), self._offsets, self._indices)
         return float(contact.contact_energy(pairs, f, self._contact))
 

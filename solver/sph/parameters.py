@@ -6,6 +6,8 @@ from dataclasses import dataclass
 
 #: kernels this solver implements (see :mod:`solver.sph.kernels` for the choice)
 KERNELS = ("cubic_spline", "wendland_c2")
+#: directions a contact pair can push along (:mod:`solver.sph.contact`)
+CONTACT_NORMALS = ("surface", "centres")
 
 
 @dataclass(frozen=True)
@@ -51,6 +53,20 @@ class SPHParameters:
     contact_damping : float
         Fraction of critical damping of a contact pair, applied only while it approaches
         (0.1); the dissipated work heats both particles, so the energy budget stays closed.
+    contact_normal : str
+        Direction of the contact force: ``"surface"`` (default), the normal of the two bodies'
+        surfaces (from the gradient of each body's colour function, smooth at particle scale,
+        so that the contact is frictionless); ``"centres"``, the line of centres of the pair
+        (the earlier law: its particle-scale roughness acts as friction). docs/numerics_failure.md.
+    contact_friction : float
+        Coulomb friction coefficient mu of the contact (0, frictionless, default): a tangential
+        force opposing the tangential slip, at most mu times the normal force (a stated input,
+        never a by-product of the discretisation).
+    crack_opening : bool
+        Pairs across failed material carry no force while they open in tension, and drop out of
+        the velocity gradient (True, default): cracks open. False: failed particles interact as
+        intact ones do (with S = 0 and no tension of their own), the earlier behaviour.
+        docs/numerics_failure.md.
     """
 
     kernel: str = "cubic_spline"
@@ -66,21 +82,28 @@ class SPHParameters:
     contact_distance: float = 1.0
     contact_stiffness: float = 0.5
     contact_damping: float = 0.1
+    contact_normal: str = "surface"
+    contact_friction: float = 0.0
+    crack_opening: bool = True
     source: str = (
         "Monaghan 1992 ARA&A 30:543 (AV alpha=1, beta=2, CFL 0.3); Gray, Monaghan & Swift 2001 "
         "CMAME 190:6641 (artificial stress eps=0.3, n=4, with the cubic spline); Monaghan & "
         "Lattanzio 1985 A&A 149:135 (cubic spline); Wendland 1995 Adv. Comput. Math. 4:389; "
-        "Bonet & Lok 1999 CMAME 180:97 (gradient correction)"
+        "Bonet & Lok 1999 CMAME 180:97 (gradient correction); Campbell, Vignjevic & Libersky "
+        "2000 CMAME 184:49 (particle contact); Benz & Asphaug 1995 CPC 87:253 (damage in SPH)"
     )
 
     def __post_init__(self):
         if self.kernel not in KERNELS:
             raise ValueError(f"unknown kernel {self.kernel!r}; known: {', '.join(KERNELS)}")
+        if self.contact_normal not in CONTACT_NORMALS:
+            raise ValueError(f"unknown contact_normal {self.contact_normal!r}; known: "
+                             f"{', '.join(CONTACT_NORMALS)}")
         for name in ("h_factor", "cfl", "contact_distance"):
             if not getattr(self, name) > 0:
                 raise ValueError(f"{name} must be positive, got {getattr(self, name)}")
         for name in ("alpha", "beta", "av_eta2", "art_stress_eps", "art_stress_n", "skin",
-                     "contact_stiffness", "contact_damping"):
+                     "contact_stiffness", "contact_damping", "contact_friction"):
             if getattr(self, name) < 0:
                 raise ValueError(f"{name} must be non-negative, got {getattr(self, name)}")
         if self.cfl > 1:
