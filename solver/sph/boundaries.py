@@ -25,7 +25,7 @@ from .particles import Particles
 
 #: the per-particle arrays the pair loops read from ghosts
 GHOST_FIELDS = ("x", "v", "m", "rho", "h", "body", "mat", "pressure", "S", "sound_speed",
-                "damage", "eroded", "normal", "colour", "crack")
+                "damage", "eroded", "normal", "flatness", "crack")
 #: the ghost fields that are vectors, mirrored like the velocity
 GHOST_VECTORS = ("v", "normal", "crack")
 

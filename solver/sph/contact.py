@@ -22,39 +22,52 @@ Two lattice faces sliding over each other then push along lines that tilt by up 
 as the particles pass: a particle-scale roughness that acts as friction (tangential/normal
 impulse 0.08-0.36 in oblique impacts, tests/sph/test_contact.py).
 
-``"surface"`` (default): frictionless. Each particle carries the outward unit normal n of its
-own body's surface and its colour K (the Shepard sum sum_j V_j W_ij over its own body, 1 inside,
-0.77 on a flat lattice face, 0.59 on an edge, 0.45 at a corner: hand sums over the lattice,
-cubic spline at h = 1.3 dx), both from the kinematic stage (:func:`.equations.kinematics`). A
-pair pushes along the normal of the flatter of its two surfaces, the one with the larger K (an
-edge that meets a face takes the face's normal; two faces share the mean of theirs):
+``"surface"`` (default): frictionless. Each particle near another body carries the outward unit
+normal n of its own body's surface (from the gradient of the body's colour function, sum_j V_j
+W_ij over its own body) and its flatness F, the kernel-weighted mean cosine between its normal and
+its neighbours' (sum_j V_j W_ij n_i . n_j / sum_j V_j W_ij |n_j|^2), both from the kinematic stage
+(:func:`.equations.kinematics`). Only the normal of a particle inside a flat face (F >= 0.9,
+between the 0.85 of edges and the 0.99 of faces) is trusted. Hand sums over a cubic lattice (cubic
+spline, h = 1.3 dx; tests/sph/test_contact.py): F = 1 inside a face and 0.993 two spacings from
+its edge, but 0.837 next to the edge, 0.845 on it and 0.795 at a corner; the colour's level
+surfaces are rounded there (the normal next to an edge tilts by 4.75 degrees, on it by 45), and a
+tilt theta shortens the gap to a partner at a tangential offset t by t sin(theta): a contact felt
+before the faces touch. A pair pushes along the normal of the face it has, along the mean of the
+two when both are faces,
 
-    e = (a n_j - (1 - a) n_i) / |...|,   a = min(1, max(0, 1/2 + 5 (K_j - K_i) / (K_i + K_j)))
+    e = n_j,  -n_i,  or (n_j - n_i) / |n_j - n_i|     (e_ji = -e_ij: momentum conserved exactly),
 
-(a = 1 or 0 once the colours differ by 10 %, edge against face being 13 %; e_ji = -e_ij, so
-momentum is conserved exactly). It measures its overlap across the surfaces, d = r_c - g with
-the normal gap g = x_ij . e, and shares the load with its neighbours on the surface by a weight
-w of the tangential offset t = x_ij - g e: the 2D cubic spline (Monaghan & Lattanzio 1985) of
-smoothing length dx_ij, scaled by dx_ij^2 so that its sum over a square lattice of spacing dx_ij
-is 1 (to 0.6 %, a hand sum: tests/sph/test_contact.py). The pair's energy is U = 1/2 k w d^2 and
-its force the exact gradient (for a given e),
+the last only if both normals lie within 25 degrees of e (faces that face each other), and only
+for a partner in front of the face, at a normal gap g = x_ij . e of at least r_c / 2 (overlaps
+stay below 15 % of r_c up to 10 GPa: d / r_c ~ 2 P / (kappa rho c^2); a particle on a side face
+sees the corner particles of the other body beside it, not in front). An edge that meets a face
+takes the face's normal; pairs of edges, corners, faces at an angle or out of each other's front
+keep the line of centres. (The mean of two edge normals, or an edge normal itself, tilts by up to
+45 degrees from the faces that meet and measures gaps to the partners beside a particle far too
+short: in the head-on collision of tests/sph/test_conservation.py that made 3 % of energy.)
+It measures its overlap across the surfaces, d = r_c - g with the normal gap g = x_ij . e, and
+shares the load with its neighbours on the surface by a weight w of the tangential offset t = x_ij
+- g e: the 2D cubic spline (Monaghan & Lattanzio 1985) of smoothing length dx_ij, scaled by
+dx_ij^2 so that its sum over a square lattice of spacing dx_ij is 1 (within 0.63 %, a hand sum:
+tests/sph/test_contact.py). The pair's energy is U = 1/2 k w d^2 and its force the exact gradient
+(for a given e),
 
     F_i = k w d e - 1/2 k d^2 w'(|t|) t/|t| + [2 zeta sqrt(k m_red) w ramp max(0, -v_ij . e)] e,
 
 so the contact is conservative as the faces slide, and the energy of a particle on a flat face
-does not depend on where it sits along the face (the sum of w is constant), which is exactly
-the statement that the contact has no tangential force: the tangential terms of the pairs
-cancel over the face. A particle on an aligned lattice face pushes as it did under the earlier
-law (the weights of its partners, all at the same gap, add to 1). Used where 0 < g < r_c
-(the pair lies the right way round across the surfaces); a particle without a normal (inside its
-body) takes the other's; where neither has one (deep interpenetration) or the weighted normals
-cancel, a pair falls back to the line of centres. The tangential weight reaches 2 dx_ij, inside the
-neighbour search radius 2h for h_factor >= 1.12 (r_c = dx). The normal that the simple projection of
-the line-of-centres force would use, the mean (n_j - n_i)/2 everywhere, tilts by 23 degrees at an
-edge and there measures gaps to the neighbours' partners 0.4 dx too short: edge particles then
-carried 3 times the load and the energy budget drifted by 3 % in the oblique impact; projecting the
-line-of-centres force itself (keeping its corrugated magnitude) drifted it by 16-39 % (a particle
-riding up the bumps gains normal energy that no tangential force paid for).
+does not depend on where it sits along the face (the sum of w is constant), which is exactly the
+statement that the contact has no tangential force: the tangential terms of the pairs cancel over
+the face. The normals are those of the last kinematic stage and are held fixed in the gradient:
+the work of their turning (a dent forming under a block) is not accounted, -0.9 % of the energy in
+the oblique impact of tests/sph/test_contact.py (+0.09 % with the normals frozen). A particle on
+an aligned lattice face pushes as it did under the earlier law (the weights of its partners, all
+at the same gap, add to 1). Used where r_c / 2 <= g < r_c. The tangential weight reaches 2 dx_ij,
+inside the neighbour search radius 2h for h_factor >= 1.12 (r_c = dx). The normal that the simple
+projection of the line-of-centres force would use, the mean (n_j - n_i)/2 everywhere, tilts by 23
+degrees at an edge and there measures gaps to the neighbours' partners 0.4 dx too short: edge
+particles then carried 3 times the load and the energy budget drifted by 3 % in the oblique
+impact; projecting the line-of-centres force itself (keeping its corrugated magnitude) drifted it
+by 16-39 % (a particle riding up the bumps gains normal energy that no tangential force paid for).
 
 Friction is then a stated input, ``contact_friction`` mu (default 0): a force opposing the
 tangential slip v_t = v_ij - (v_ij . e) e, of magnitude min(mu F_n, 2 sqrt(k m_red) w |v_t|)
@@ -86,10 +99,12 @@ from .pairs import ERODED
 DAMPING_RAMP = 0.05
 
 
-#: length of a n_j - (1 - a) n_i from which it gives the contact direction (module docstring)
-NORMALS_MIN = 0.5
-#: slope of the weight a of the flatter surface's normal in the colour contrast (module docstring)
-FLATTER_SLOPE = 5.0
+#: flatness from which a particle counts as inside a flat face (module docstring)
+FLAT_MIN = 0.9
+#: least cosine between e and each of two face normals it is the mean of: cos 25 degrees
+NORMALS_AGREE = math.cos(math.radians(25.0))
+#: least normal gap, in r_c, of a partner in front of a face (module docstring)
+GAP_MIN = 0.5
 #: 2D cubic-spline normalisation 10 / (7 pi) (Monaghan & Lattanzio 1985)
 SIGMA_2D = 10.0 / (7.0 * math.pi)
 
@@ -137,7 +152,7 @@ def _pair(i, j, f, prm, zeta):
     ``zeta`` is the damping used (``prm.damping``, or 0 for the spring alone); the force and
     energy are the module docstring's, the power the damping and friction work, >= 0.
     """
-    x, v, m, h, c, nrm, col = f.x, f.v, f.m, f.h, f.sound_speed, f.normal, f.colour
+    x, v, m, h, c, nrm = f.x, f.v, f.m, f.h, f.sound_speed, f.normal
     d0 = x[i, 0] - x[j, 0]
     d1 = x[i, 1] - x[j, 1]
     d2 = x[i, 2] - x[j, 2]
@@ -153,24 +168,25 @@ def _pair(i, j, f, prm, zeta):
     gap, w, dw, q = r, 1.0, 0.0, 0.0
     t0 = t1 = t2 = 0.0
     if prm.surface != 0.0:
-        if nrm[j, 0] == 0.0 and nrm[j, 1] == 0.0 and nrm[j, 2] == 0.0:
-            a = 0.0  # j has no normal: i's alone (none at all: s = 0, the line of centres)
-        elif nrm[i, 0] == 0.0 and nrm[i, 1] == 0.0 and nrm[i, 2] == 0.0:
-            a = 1.0
-        else:
-            a = min(1.0, max(0.0, 0.5 + FLATTER_SLOPE * (col[j] - col[i]) / (col[i] + col[j])))
+        # the normal of a particle inside a flat face gives e
+        flat_i = f.flatness[i] >= FLAT_MIN
+        flat_j = f.flatness[j] >= FLAT_MIN
+        a = 0.5 if flat_i and flat_j else (1.0 if flat_j else 0.0)
         s0 = a * nrm[j, 0] - (1.0 - a) * nrm[i, 0]
         s1 = a * nrm[j, 1] - (1.0 - a) * nrm[i, 1]
         s2 = a * nrm[j, 2] - (1.0 - a) * nrm[i, 2]
         s = math.sqrt(s0 * s0 + s1 * s1 + s2 * s2)
-        if s >= NORMALS_MIN:
-            e0, e1, e2 = s0 / s, s1 / s, s2 / s
-            gap = d0 * e0 + d1 * e1 + d2 * e2
-            if gap <= 0.0:
-                return 0.0, 0.0, 0.0, 0.0, 0.0
-            t0, t1, t2 = d0 - gap * e0, d1 - gap * e1, d2 - gap * e2
-            q = math.sqrt(t0 * t0 + t1 * t1 + t2 * t2) / dx
-            w, dw = tangential_weight(q)
+        # two faces: only if they face each other (each normal within 25 degrees of e)
+        if (flat_i or flat_j) and s > 0.0 and (not (flat_i and flat_j) or min(
+                nrm[j, 0] * s0 + nrm[j, 1] * s1 + nrm[j, 2] * s2,
+                -(nrm[i, 0] * s0 + nrm[i, 1] * s1 + nrm[i, 2] * s2)) >= NORMALS_AGREE * s):
+            g_e = (d0 * s0 + d1 * s1 + d2 * s2) / s
+            if g_e >= GAP_MIN * rc:  # in front of the face
+                e0, e1, e2 = s0 / s, s1 / s, s2 / s
+                gap = g_e
+                t0, t1, t2 = d0 - gap * e0, d1 - gap * e1, d2 - gap * e2
+                q = math.sqrt(t0 * t0 + t1 * t1 + t2 * t2) / dx
+                w, dw = tangential_weight(q)
     if gap >= rc or w == 0.0:
         return 0.0, 0.0, 0.0, 0.0, 0.0
     m_red = m[i] * m[j] / (m[i] + m[j])

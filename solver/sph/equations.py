@@ -174,19 +174,19 @@ def kinematics(pairs, f, B, use_correction, kid, nchunk=1, slot=None, cracks=Fal
     particle are left out of everything.
 
     Over the same pairs of one body, for the owned rows i with ``slot[i] >= 0`` (the particles
-    near another body, which the contact needs; ``None``: none), the colour K_i = sum_j V_j W_ij
-    (the Shepard sum, i itself included: 1 inside, less at a surface) and the colour gradient
+    near another body, which the contact needs; ``None``: none), the colour gradient
     G_i = sum_j V_j grad_i W_ij (points into the body; its opposite is the surface normal,
-    :func:`unit_normals`), in row ``slot[i]`` of the returned ``KG``. With ``cracks`` (some
-    particle is crack material or eroded), for every owned row the crack-colour gradient
-    C_i = sum_{j crack material or eroded} V_j grad_i W_ij, which points from i towards that
-    material (the ``crack`` direction of the next stages; eroded particles still mark where
-    material went). Both sums cost nothing where they are not asked for.
+    :func:`unit_normals`) and the two sums of the flatness, sum_j V_j W_ij n_i . n_j and
+    sum_j V_j W_ij |n_j|^2, with the normals ``f.normal`` of the last stage, in row ``slot[i]`` of
+    the returned ``KG``. With ``cracks`` (some particle is crack material or eroded), for every
+    owned row the crack-colour gradient C_i = sum_{j crack material or eroded} V_j grad_i W_ij,
+    which points from i towards that material (the ``crack`` direction of the next stages;
+    eroded particles still mark where material went). Both cost nothing where not asked for.
 
     Returns
     -------
     L : (n_owned, 3, 3) [1/s]
-    KG : (number of slots, 4): K [-], then G [1/m]
+    KG : (number of slots, 5): G [1/m], then the flatness sums [1/m^3... x m^3 = -]
     C : (n_owned, 3) [1/m], or (0, 3) without ``cracks``
     """
     n_owned, offsets, indices = pairs
@@ -201,7 +201,8 @@ def kinematics(pairs, f, B, use_correction, kid, nchunk=1, slot=None, cracks=Fal
         if slots[i] >= n_slot:
             n_slot = slots[i] + 1
     buf = np.zeros((nchunk, n_owned, 9))
-    kg = np.zeros((nchunk, n_slot, 4))
+    kg = np.zeros((nchunk, n_slot, 5))
+    nrm = f.normal
     cb = np.zeros((nchunk, n_owned if cracks else 0, 3))
     for c in prange(nchunk):
         lo, hi = _rows(c, nchunk, n_owned)
@@ -239,18 +240,24 @@ def kinematics(pairs, f, B, use_correction, kid, nchunk=1, slot=None, cracks=Fal
                     if (si | sj) & ERODED or _opens(f, i, j, d0, d1, d2, r):
                         continue
                 qj = slots[j] if j < n_owned else -1
-                if qi >= 0 or qj >= 0:  # colour and its gradient near another body
+                if qi >= 0 or qj >= 0:  # colour gradient and flatness near another body
                     wij = SIGMA[kid] * inv_h * inv_h * inv_h * w
+                    # n_i . n_j of the last stage's normals (unit, or 0 inside)
+                    nn = nrm[i, 0] * nrm[j, 0] + nrm[i, 1] * nrm[j, 1] + nrm[i, 2] * nrm[j, 2]
                     if qi >= 0:
-                        kg[c, qi, 0] += vj * wij
-                        kg[c, qi, 1] += vj * g0
-                        kg[c, qi, 2] += vj * g1
-                        kg[c, qi, 3] += vj * g2
+                        kg[c, qi, 0] += vj * g0
+                        kg[c, qi, 1] += vj * g1
+                        kg[c, qi, 2] += vj * g2
+                        kg[c, qi, 3] += vj * wij * nn
+                        kg[c, qi, 4] += vj * wij * (nrm[j, 0] ** 2 + nrm[j, 1] ** 2
+                                                    + nrm[j, 2] ** 2)
                     if qj >= 0:
-                        kg[c, qj, 0] += vi * wij
-                        kg[c, qj, 1] -= vi * g0
-                        kg[c, qj, 2] -= vi * g1
-                        kg[c, qj, 3] -= vi * g2
+                        kg[c, qj, 0] -= vi * g0
+                        kg[c, qj, 1] -= vi * g1
+                        kg[c, qj, 2] -= vi * g2
+                        kg[c, qj, 3] += vi * wij * nn
+                        kg[c, qj, 4] += vi * wij * (nrm[i, 0] ** 2 + nrm[i, 1] ** 2
+                                                    + nrm[i, 2] ** 2)
                 u0, u1, u2 = v[j, 0] - v[i, 0], v[j, 1] - v[i, 1], v[j, 2] - v[i, 2]
                 p = (u0 * g0, u0 * g1, u0 * g2, u1 * g0, u1 * g1, u1 * g2,
                      u2 * g0, u2 * g1, u2 * g2)
@@ -275,8 +282,6 @@ def kinematics(pairs, f, B, use_correction, kid, nchunk=1, slot=None, cracks=Fal
             buf[c, i, 6] += l6
             buf[c, i, 7] += l7
             buf[c, i, 8] += l8
-            if qi >= 0:  # i's own term of the colour, w(0) = 1
-                kg[c, qi, 0] += SIGMA[kid] / (h[i] * h[i] * h[i]) * vi
     L = _reduce(buf).reshape((n_owned, 3, 3))
     if use_correction:
         for i in prange(n_owned):
@@ -300,30 +305,33 @@ SURFACE_GRADIENT_MIN = 0.2
 
 @njit(cache=True, parallel=True)
 def unit_normals(KG, slot, C, h):
-    """Colour, unit normal and unit crack direction of each owned row, from :func:`kinematics`.
+    """Unit normal, flatness and unit crack direction of each owned row, from :func:`kinematics`.
 
-    Row i takes K and the normal -G/|G| (outward; 0 where h |G| < :data:`SURFACE_GRADIENT_MIN`)
-    from ``KG[slot[i]]``, or 0 and no normal where ``slot[i] < 0``; its crack direction is
-    C_i/|C_i| (0 where C_i = 0, and everywhere when C has no rows).
+    Row i takes the normal -G/|G| (outward; 0 where h |G| < :data:`SURFACE_GRADIENT_MIN`) and
+    the flatness, the kernel-weighted mean cosine between its normal and its neighbours'
+    (sum_j V_j W_ij n_i . n_j / sum_j V_j W_ij |n_j|^2; 0 without a normal or neighbours with
+    one), from ``KG[slot[i]]``, or no normal and flatness 0 where ``slot[i] < 0``; its crack
+    direction is C_i/|C_i| (0 where C_i = 0, and everywhere when C has no rows).
     """
     n = slot.shape[0]
-    colour = np.zeros(n)
     normal = np.zeros((n, 3))
+    flatness = np.zeros(n)
     crack = np.zeros((n, 3))
     for i in prange(n):
         q = slot[i]
         if q >= 0:
-            colour[i] = KG[q, 0]
-            g = math.sqrt(KG[q, 1] ** 2 + KG[q, 2] ** 2 + KG[q, 3] ** 2)
+            g = math.sqrt(KG[q, 0] ** 2 + KG[q, 1] ** 2 + KG[q, 2] ** 2)
             if g * h[i] >= SURFACE_GRADIENT_MIN:
                 for a in range(3):
-                    normal[i, a] = -KG[q, 1 + a] / g
+                    normal[i, a] = -KG[q, a] / g
+                if KG[q, 4] > 0.0:
+                    flatness[i] = KG[q, 3] / KG[q, 4]
         if C.shape[0] > 0:
             c = math.sqrt(C[i, 0] ** 2 + C[i, 1] ** 2 + C[i, 2] ** 2)
             if c > 0.0:
                 for a in range(3):
                     crack[i, a] = C[i, a] / c
-    return colour, normal, crack
+    return normal, flatness, crack
 
 
 @njit(cache=True)

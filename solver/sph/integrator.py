@@ -142,7 +142,8 @@ class Solver:
         self.timings["material"] += time.perf_counter() - t0
         self._build(p)
         self._div_v = np.zeros(len(p))
-        self.kinematic_rates(p)  # the surface normals and crack directions of the initial state
+        for _ in range(2):  # the normals, then their flatness, and the crack directions
+            self.kinematic_rates(p)
         forces = self.force_rates(p)
         p.accel = forces.accel
         p.heat_rate = forces.dissipation + forces.contact_heating
@@ -208,7 +209,7 @@ class Solver:
     def kinematic_rates(self, p: Particles) -> KinematicRates:
         """Velocity gradient, strain rate, spin and density rate of the current state.
 
-        Also sets ``p.colour``, ``p.normal`` (of the particles with a neighbour of another
+        Also sets ``p.normal``, ``p.flatness`` (of the particles with a neighbour of another
         body; 0 elsewhere) and ``p.crack`` (:func:`.equations.kinematics`,
         :func:`.equations.unit_normals`) for the stages that follow.
         """
@@ -222,7 +223,7 @@ class Solver:
         cracks = bool(np.any(f.state & (OPEN | ERODED)))
         L, KG, C = equations.kinematics(pairs, f, B, self.params.use_correction, self._kid,
                                         equations.n_chunks(), self._slots, cracks)
-        p.colour, p.normal, p.crack = equations.unit_normals(KG, self._slots, C, p.h)
+        p.normal, p.flatness, p.crack = equations.unit_normals(KG, self._slots, C, p.h)
         D, W = equations.strain_rate_and_spin(L)
         rho_dot = equations.continuity_rate(p.rho, L)
         self.timings["forces"] += time.perf_counter() - t0

@@ -65,7 +65,7 @@ class PairArrays(NamedTuple):
     body: np.ndarray         # (N,) int32 body id
     sound_speed: np.ndarray  # (N,) sound speed [m/s]
     normal: np.ndarray       # (N, 3) outward unit normal of the body's surface, 0 inside [-]
-    colour: np.ndarray       # (N,) Shepard sum of the own body, sum_j V_j W_ij [-]
+    flatness: np.ndarray     # (N,) mean cosine of normal and neighbours' normals, 1 flat [-]
     crack: np.ndarray        # (N, 3) unit direction to failed neighbours, 0 if none [-]
     state: np.ndarray        # (N,) uint8 bits OPEN | NEAR_OPEN | ERODED
 

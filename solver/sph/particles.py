@@ -28,7 +28,7 @@ FIELDS: dict[str, tuple[tuple[int, ...], type]] = {
     "av_work": ((), np.float64),       # accumulated specific artificial-viscosity heat [J/kg]
     "contact_work": ((), np.float64),  # accumulated specific contact-damping heat [J/kg]
     "normal": ((3,), np.float64),      # outward unit normal of the body's surface, 0 inside [-]
-    "colour": ((), np.float64),        # Shepard sum of the own body, sum_j V_j W_ij [-]
+    "flatness": ((), np.float64),      # mean cosine of normal and neighbours' normals [-]
     "crack": ((3,), np.float64),       # unit direction to failed neighbours, 0 if none [-]
     "eroded": ((), np.bool_),          # removed from all interactions (erosion criterion)
     "mat": ((), np.int32),             # row of the packed material table

@@ -78,10 +78,10 @@ def test_contact_resists_interpenetration():
 
 
 # --- frictionless contact along the surface normals (solver.sph.contact, "surface") ------------
-def test_contact_weights_and_colour_on_a_lattice_match_hand_sums():
+def test_contact_weights_normals_and_flatness_on_a_lattice():
     # The tangential weight is dx^2 W_2D(|t|, dx) (cubic spline, sigma_2D = 10/(7 pi)); summed
     # over a square lattice of spacing dx it is 1 wherever the particle sits: the sum below over
-    # shifts of a quarter cell, written out with the spline's pieces, varies by less than 0.6 %.
+    # shifts of a quarter cell, written out with the spline's pieces, varies by 0.63 %.
     from solver.sph.contact import tangential_weight
 
     sums = []
@@ -96,36 +96,48 @@ def test_contact_weights_and_colour_on_a_lattice_match_hand_sums():
                     total += 10.0 / (7.0 * np.pi) * piece
                     assert tangential_weight(q)[0] == pytest.approx(10 / (7 * np.pi) * piece)
             sums.append(total)
-    assert max(sums) - min(sums) < 0.006 * np.mean(sums) and abs(np.mean(sums) - 1) < 0.002
-    # The colour K_i = sum_j V_j W_ij and the normal -grad K / |grad K| of a block's particles:
-    # on the middle of a face (neighbours only on one side) the lattice sum is
-    # sum over offsets o with o_z <= 0 of W(|o| dx) dx^3 = 0.770 (cubic spline, h = 1.3 dx),
-    # inside 0.997, at an edge 0.591 (the same sum, written out here).
-    p = box((0, 0, 0), (9e-3, 9e-3, 9e-3), DX, 2703.0)
-    solver = make_solver([AL6061_ELASTIC])
-    solver.initialise(p)
-    h = 1.3
+    assert max(sums) - min(sums) < 0.007 * np.mean(sums) and abs(np.mean(sums) - 1) < 0.002
+    # The normal -G/|G|, G = sum_j V_j grad W_ij, and the flatness (kernel-weighted mean cosine
+    # between a particle's normal and its neighbours') of a lattice block, against the same sums
+    # done here by brute force over all particle pairs (the solver sums them for particles near
+    # another body; here for all, in two passes: the flatness reads the normals of the last).
+    from solver.sph import equations as eq
 
-    def lattice(keep):
-        total = 0.0
-        for a in range(-3, 4):
-            for b in range(-3, 4):
-                for c in range(-3, 4):
-                    q = float(np.sqrt(a * a + b * b + c * c)) / h
-                    if q < 2 and keep(a, b, c):
-                        w = 1 - 1.5 * q**2 + 0.75 * q**3 if q < 1 else 0.25 * (2 - q) ** 3
-                        total += w / (np.pi * h**3)
-        return total
+    p = box((0, 0, 0), (12e-3, 12e-3, 8e-3), DX, 2703.0)
+    pairs = NeighbourList(len(p), *build_neighbours(p.x, p.h))
+    every = np.arange(len(p), dtype=np.int32)
+    for _ in range(2):
+        _L, kg, c = eq.kinematics(pairs, pair_arrays(p), np.zeros((0, 3, 3)), False, 0, 3, every)
+        p.normal, p.flatness, p.crack = eq.unit_normals(kg, every, c, p.h)
+    h = 1.3 * DX
+    d = p.x[:, None, :] - p.x[None, :, :]
+    q = np.linalg.norm(d, axis=2) / h
+    shape = np.where(q < 1, 1 - 1.5 * q**2 + 0.75 * q**3, np.where(q < 2, 0.25 * (2 - q) ** 3, 0))
+    dshape = np.where(q < 1, -3 * q + 2.25 * q**2, np.where(q < 2, -0.75 * (2 - q) ** 2, 0))
+    W = shape / (np.pi * h**3)
+    np.fill_diagonal(q, 1.0)
+    grad = (dshape / (np.pi * h**4) / (q * h))[:, :, None] * d  # grad_i W_ij
+    np.fill_diagonal(W, 0.0)
+    V = DX**3
+    G = V * grad.sum(axis=1)
+    gn = np.linalg.norm(G, axis=1)
+    normal = np.where((gn * h >= 0.2)[:, None], -G / np.maximum(gn, 1e-300)[:, None], 0.0)
+    has = (normal**2).sum(1)
+    flat = np.where(has > 0, (W * (normal @ normal.T)).sum(1)
+                    / np.maximum((W * has[None, :]).sum(1), 1e-300), 0.0)
+    np.testing.assert_allclose(p.normal, normal, atol=1e-9)
+    np.testing.assert_allclose(p.flatness, flat, atol=1e-9)
 
     def at(ix, iy, iz):
         return int(np.argmin(np.abs(p.x - (np.array([ix, iy, iz]) + 0.5) * DX).sum(1)))
 
-    face, inside, edge = at(4, 4, 8), at(4, 4, 4), at(4, 8, 8)
-    assert p.colour[inside] == pytest.approx(lattice(lambda a, b, c: True), rel=1e-9)
-    assert p.colour[face] == pytest.approx(lattice(lambda a, b, c: c <= 0), rel=1e-9)
-    assert p.colour[edge] == pytest.approx(lattice(lambda a, b, c: c <= 0 and b <= 0), rel=1e-9)
-    np.testing.assert_allclose(p.normal[face], [0, 0, 1], atol=1e-12)
-    assert np.all(p.normal[inside] == 0.0)  # no surface inside
+    # inside a face, two from its edge, next to it, on it, at a corner (the contact trusts >= 0.9)
+    values = [p.flatness[at(*k)] for k in ((6, 6, 7), (2, 6, 7), (1, 6, 7), (0, 6, 7), (0, 0, 7))]
+    print("flatness: face, 2 from edge, next to edge, edge, corner", np.round(values, 3))
+    assert values[0] == pytest.approx(1.0) and values[1] > 0.9
+    assert max(values[2:]) < 0.9
+    np.testing.assert_allclose(p.normal[at(6, 6, 7)], [0, 0, 1], atol=1e-12)
+    assert np.all(p.normal[at(6, 6, 3)] == 0.0)  # no surface inside
 
 
 def _oblique(**sph):
@@ -173,22 +185,31 @@ def test_coulomb_friction_is_the_stated_coefficient():
 
 
 def test_head_on_impact_unchanged_by_the_surface_normals():
-    # aligned faces meeting head on: every pair's partners sit at the same gap and their weights
-    # add to 1, so the surface law pushes as the line-of-centres law did
+    # Aligned faces meeting head on in uniaxial strain (a 4 x 4 column with symmetry planes on
+    # its sides, as in test_waves.py, so that no Poisson expansion slides along the faces): every
+    # pair's partners sit at the same gap and their weights add to 1, so the surface law pushes
+    # as the line-of-centres law did. (Between free blocks the two differ by the friction that
+    # the line of centres puts against the faces' lateral expansion: 4 % in the rebound.)
+    from solver.sph import MirrorGhosts, SymmetryPlane
+
     out = {}
     for law in ("surface", "centres"):
-        a = box((0, 0, 0.02 * DX), (6e-3, 6e-3, 6e-3), DX, 2703.0, body=1,
+        a = box((0, 0, 0.02 * DX), (4e-3, 4e-3, 8e-3), DX, 2703.0, body=1,
                 velocity=(0, 0, -50.0))
-        b = box((-2e-3, -2e-3, -6e-3), (8e-3, 8e-3, 0), DX, 2703.0, body=0)
+        b = box((0, 0, -8e-3), (4e-3, 4e-3, 0), DX, 2703.0, body=0)
         p = Particles.concat([a, b])
-        solver = make_solver([AL6061_ELASTIC], SPHParameters(contact_normal=law))
+        planes = MirrorGhosts([SymmetryPlane(0, 0.0, +1), SymmetryPlane(0, 4e-3, -1),
+                               SymmetryPlane(1, 0.0, +1), SymmetryPlane(1, 4e-3, -1)])
+        solver = make_solver([AL6061_ELASTIC], SPHParameters(contact_normal=law), planes)
         e0 = solver.energy_budget(p)["total"]
+        p0 = float(np.sum(p.m * p.v[:, 2]))
         run_until(solver, p, 5e-6)
         up = p.body == 1
+        assert abs(float(np.sum(p.m * p.v[:, 2])) - p0) < 1e-12 * abs(p0)
         out[law] = (float(np.sum(p.m[up] * p.v[up, 2])), solver.energy_budget(p)["total"] / e0)
-    print(f"head on: upper block momentum {out}")
-    assert out["surface"][0] == pytest.approx(out["centres"][0], rel=0.02)
-    assert out["surface"][1] == pytest.approx(out["centres"][1], abs=0.005)
+    print(f"head on: upper block momentum, energy / initial {out}")
+    assert out["surface"][0] == pytest.approx(out["centres"][0], rel=0.01)
+    assert out["surface"][1] == pytest.approx(out["centres"][1], abs=0.002)
 
 
 def test_surface_contact_is_never_attractive():
@@ -203,7 +224,8 @@ def test_surface_contact_is_never_attractive():
         p.sound_speed = np.full(len(p), 6000.0)
         solver = make_solver([AL6061_ELASTIC, SIC], prm)
         solver._build(p)
-        solver.kinematic_rates(p)  # normals and colours
+        solver.kinematic_rates(p)  # normals
+        solver.kinematic_rates(p)  # and their flatness
         pairs = NeighbourList(len(p), solver._offsets, solver._indices)
         acc, heat = contact_rate(pairs, pair_arrays(p), contact_parameters(prm), 3)
         top = p.body == 1

@@ -183,13 +183,13 @@ def test_erosion_frees_a_particle_with_its_mass_and_momentum():
     assert np.allclose(v_now, v_then, rtol=0, atol=1e-9 * 400.0)
 
 
-@pytest.mark.parametrize("name", ["damage", "crack", "normal", "colour"])
+@pytest.mark.parametrize("name", ["damage", "crack", "normal", "flatness"])
 def test_mirror_ghosts_carry_the_crack_fields(name):
     # scalars are copied, vectors mirrored like the velocity
     p = box((0, 0, 0), (3e-3, 3e-3, 3e-3), DX, AL.density)
     rng = np.random.default_rng(1)
     p.damage = rng.random(len(p))
-    p.colour = rng.random(len(p))
+    p.flatness = rng.random(len(p))
     p.crack = rng.normal(size=(len(p), 3))
     p.normal = rng.normal(size=(len(p), 3))
     ghosts = MirrorGhosts([SymmetryPlane(0, 0.0, +1)])
