@@ -104,7 +104,7 @@ FLAT_MIN = 0.9
 #: least cosine between e and each of two face normals it is the mean of: cos 25 degrees
 NORMALS_AGREE = math.cos(math.radians(25.0))
 #: least normal gap, in r_c, of a partner in front of a face (module docstring)
-GAP_MIN = 0.5
+GAP_MIN = 0.85
 #: 2D cubic-spline normalisation 10 / (7 pi) (Monaghan & Lattanzio 1985)
 SIGMA_2D = 10.0 / (7.0 * math.pi)
 
