@@ -22,6 +22,9 @@ COMMANDS = {
     "convergence": "solver.cli.convergence",
     "report": "solver.cli.report",
     "bench": "solver.cli.bench",
+    "render": "solver.cli.render",
+    "taylor": "solver.cli.taylor",
+    "ballistic-limit": "solver.cli.ballistic",
 }
 
 

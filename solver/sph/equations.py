@@ -12,7 +12,45 @@ iteration, no races) that are summed at the end; ``nchunk`` (default 1, serial) 
 :func:`n_chunks` gives for the numba thread count. Only pairs in the same
 body interact here; different bodies meet through :mod:`solver.sph.contact`.
 
-Cracks (``PairArrays.state``, :mod:`solver.sph.pairs`). *Crack material* is fully failed
+Artificial viscosity
+--------------------
+Three forms (``SPHParameters.av``); the default is ``"bulk"`` (docs/numerics.md has the
+measurements behind the choice):
+
+``"bulk"``
+    The hydrocode treatment: a viscous pressure on the velocity divergence only, applied to the
+    volume change and not to shear [VNR1950]_ [Landshoff1955]_, q_i = rho_i h_i (c_q h_i d_i^2
+    - c_l c_i d_i) for d_i = tr L_i < 0 (:func:`bulk_viscosity`, from the midpoint velocity
+    gradient of the kinematic stage), entering the momentum sum as the pressure term
+    (q_i/rho_i^2 + q_j/rho_j^2) and heating particle i by q_i/rho_i^2 sum_j m_j v_ij . grad_i W_ij
+    (its share of the pair's work: momentum and energy exact). c_l = 3/10 alpha, c_q = 3/14 beta:
+    in uniaxial strain (a plane shock) the continuum limit of the Monaghan pair sum is the
+    viscous stress -rho h (3/10 alpha c |d| + 3/14 beta h d^2), so the shock strength of the
+    Monaghan AV with the same alpha, beta is kept.
+    A divergence alone cannot see motion on the particle scale (a zig-zag mode has no kernel
+    divergence; Monaghan & Gingold 1983, J. Comput. Phys. 52, 374, found bulk viscosities in
+    SPH leave the shocked particles oscillating): measured here, q alone left a post-shock
+    scatter of 2.7 % of u_p in the flyer plate (Monaghan 0.4 %), and with the artificial
+    stress feeding on that motion a Taylor rod went unstable. So the Monaghan Pi_ij is kept for
+    the part of a pair's approach that the smooth flow does not explain: it acts on
+    min(|v_ij . x_ij|, |v_ij . x_ij - x_ij . D_ij . x_ij|) of an approaching pair, with D_ij the
+    mean of the two particles' midpoint strain rates. For any linear velocity field (shear,
+    rotation, uniform compression, which q covers) the remainder is zero, up to the lattice's
+    error in D (0.65 % in the interior: 0.65 MPa at 1e5 1/s in Al 6061 at 1 mm); particle-scale
+    motion and the unresolved jump of a shock keep their damping. Like the reconstruction of
+    the relative velocity to the pair's midpoint in [Rosswog2015]_, without a limiter since q
+    carries the smooth compression. Pi_ij is never larger than the Monaghan form's for the pair,
+    and acts only while the pair approaches, so it heats.
+``"monaghan"``
+    Pi_ij of [Monaghan1992]_ on every approaching pair, shear included.
+``"balsara"``
+    Pi_ij (f_i + f_j)/2 with the switch of [Balsara1995]_ (:func:`balsara_factor`): off in
+    simple shear and rotation, but on in irrotational shear (pure shear, the straining of plastic
+    flow) whenever |div v| is not small against |curl v|.
+
+Cracks
+------
+The pair state ``PairArrays.state`` (:mod:`solver.sph.pairs`). *Crack material* is fully failed
 (damage >= 1) and carries no pressure (p <= 0: stretched, its tension clamped away by the material
 update). A pair *opens a crack* when it separates (v_ij . x_ij > 0) and either one of its two
 particles is crack material, or failed material lies between them (both see crack material
@@ -33,6 +71,14 @@ does. Eroded particles take part in nothing.
 References
 ----------
 .. [Monaghan1992] J. J. Monaghan, "Smoothed particle hydrodynamics", ARA&A 30 (1992) 543.
+.. [VNR1950] J. von Neumann, R. D. Richtmyer, "A method for the numerical calculation of
+   hydrodynamic shocks", J. Appl. Phys. 21 (1950) 232.
+.. [Landshoff1955] R. Landshoff, "A numerical method for treating fluid flow in the presence of
+   shocks", Los Alamos report LA-1930 (1955).
+.. [Balsara1995] D. S. Balsara, "von Neumann stability analysis of smoothed particle
+   hydrodynamics - suggestions for optimal algorithms", J. Comput. Phys. 121 (1995) 357.
+.. [Rosswog2015] S. Rosswog, "Boosting the accuracy of SPH techniques: Newtonian and
+   special-relativistic tests", MNRAS 448 (2015) 3628.
 .. [Libersky1993] L. D. Libersky et al., "High strain Lagrangian hydrodynamics", J. Comput.
    Phys. 109 (1993) 67.
 .. [Gray2001] J. P. Gray, J. J. Monaghan, R. P. Swift, "SPH elastic dynamics", CMAME 190 (2001)
@@ -388,6 +434,54 @@ def continuity_rate(rho, L):
     return out
 
 
+#: bulk-viscosity coefficients per Monaghan alpha and beta: in uniaxial strain (a plane shock)
+#: the continuum limit of the Monaghan pair sum is the stress sigma_zz = -rho h (3/10 alpha c
+#: |d| + 3/14 beta h d^2) (docs/numerics.md); the bulk viscosity takes the same coefficients
+BULK_LINEAR_PER_ALPHA = 3.0 / 10.0
+BULK_QUADRATIC_PER_BETA = 3.0 / 14.0
+
+
+@njit(cache=True, parallel=True, error_model="numpy")
+def bulk_viscosity(L, rho, h, c, alpha, beta):
+    """Bulk-viscosity pressure q_i [Pa] from the velocity divergence d = tr(L_i).
+
+        q_i = rho_i h_i (3/14 beta h_i d^2 - 3/10 alpha c_i d)   where d < 0, else 0,
+
+    the von Neumann-Richtmyer quadratic and Landshoff linear terms of hydrocodes [VNR1950]_,
+    with the coefficients that make it equal, in uniaxial strain, to the continuum limit of the
+    Monaghan AV with the same alpha, beta (:data:`BULK_LINEAR_PER_ALPHA`). Zero in any
+    isochoric motion (shear, rotation, plastic flow) by construction.
+    """
+    cl = BULK_LINEAR_PER_ALPHA * alpha
+    cq = BULK_QUADRATIC_PER_BETA * beta
+    n = L.shape[0]
+    q = np.zeros(n)
+    for i in prange(n):
+        d = L[i, 0, 0] + L[i, 1, 1] + L[i, 2, 2]
+        if d < 0.0:
+            q[i] = rho[i] * h[i] * (cq * h[i] * d * d - cl * c[i] * d)
+    return q
+
+
+@njit(cache=True, parallel=True, error_model="numpy")
+def balsara_factor(L, c, h, eps):
+    """Balsara's switch f_i = |div v| / (|div v| + |curl v| + eps c_i / h_i) [Balsara1995]_.
+
+    In [0, 1], from the velocity gradient L (div v = tr L, curl v = the axial vector of
+    L - L^T); ~1 in compression without rotation, 0 in rigid rotation and in simple shear.
+    """
+    n = L.shape[0]
+    f = np.empty(n)
+    for i in prange(n):
+        d = abs(L[i, 0, 0] + L[i, 1, 1] + L[i, 2, 2])
+        w0 = L[i, 2, 1] - L[i, 1, 2]
+        w1 = L[i, 0, 2] - L[i, 2, 0]
+        w2 = L[i, 1, 0] - L[i, 0, 1]
+        curl = math.sqrt(w0 * w0 + w1 * w1 + w2 * w2)
+        f[i] = d / (d + curl + eps * c[i] / h[i])
+    return f
+
+
 # ---------------------------------------------------------------------------------------------
 # stress
 # ---------------------------------------------------------------------------------------------
@@ -480,11 +574,16 @@ def _av_pi(vr, r2, hij, cij, rhoij, alpha, beta, eta2):
     return (-alpha * cij * mu + beta * mu * mu) / rhoij
 
 
+#: artificial-viscosity form -> id inside the numba loops (``SPHParameters.av``)
+AV_IDS = {"monaghan": 0, "balsara": 1, "bulk": 2}
+AV_MONAGHAN, AV_BALSARA, AV_BULK = 0, 1, 2
+
+
 class MomentumParameters(NamedTuple):
     """The numerical parameters of :func:`momentum_rate` (:class:`~solver.sph.SPHParameters`).
 
     ``alpha``, ``beta``, ``av_eta2``: Monaghan AV; ``h_factor``: h / dx; ``art_stress_n``: the
-    exponent of the artificial stress' f_ij.
+    exponent of the artificial stress' f_ij; ``av_form``: the AV form's id (:data:`AV_IDS`).
     """
 
     alpha: float
@@ -492,31 +591,37 @@ class MomentumParameters(NamedTuple):
     av_eta2: float
     h_factor: float
     art_stress_n: float
+    av_form: float = 0.0
 
 
 def momentum_parameters(params) -> MomentumParameters:
     """The :class:`MomentumParameters` of an :class:`~solver.sph.SPHParameters` (as floats)."""
     return MomentumParameters(*(float(getattr(params, name))
-                                for name in MomentumParameters._fields))
+                                for name in MomentumParameters._fields[:-1]),
+                              float(AV_IDS[params.av]))
 
 
 @njit(cache=True, parallel=True, error_model="numpy", fastmath=True)
-def momentum_rate(pairs, f, sigma, R, prm, kid, nchunk=1):
+def momentum_rate(pairs, f, sigma, R, visc, rate, prm, kid, nchunk=1):
     """Acceleration in the symmetric stress form, with AV and artificial stress [Gray2001].
 
         dv_i/dt = sum_j m_j ( sigma_i/rho_i^2 + sigma_j/rho_j^2 + f_ij^n (R_i + R_j)
-                              - Pi_ij I ) . grad_i W_ij,       f_ij = W(r_ij) / W(dx)
+                              - (Pi_ij + Q_i + Q_j) I ) . grad_i W_ij,   f_ij = W(r_ij) / W(dx)
 
     with dx = h_ij / h_factor the initial spacing, R from :func:`artificial_stress` (both
     ``sigma`` and ``R`` given for every row of ``f``, ghosts included) and ``prm`` the
-    :class:`MomentumParameters`. The
-    bracket T_ij is symmetric in (i, j) and grad_j W_ji = -grad_i W_ij, so with a half
+    :class:`MomentumParameters`. The AV (module docstring) is Pi_ij for the Monaghan form,
+    Pi_ij (visc_i + visc_j)/2 for Balsara's (``visc`` = f), and Q_i = visc_i = q_i / rho_i^2
+    with Pi_ij on the approach that the strain rates ``rate`` (n, 6) do not explain for the bulk
+    viscosity; ``visc`` and ``rate`` (every row, ghosts included) are read only by the forms
+    that use them.
+    The bracket T_ij is symmetric in (i, j) and grad_j W_ji = -grad_i W_ij, so with a half
     neighbour list each pair adds m_j T.grad to i and -m_i T.grad to j: total momentum is
     conserved to round-off. Pairs with an eroded particle, and pairs that open a crack (module
-    docstring), carry no force. Also returns the heating by the pair terms that
-    are not stress work, q_i = 1/2 sum_j m_j v_ij . (Pi_ij I - f^n (R_i + R_j)) . grad_i W_ij
-    [W/kg] (AV heating and artificial-stress work, half to each particle of a pair), for
-    :func:`energy_rate`.
+    docstring), carry no force. Also returns the heating by the pair terms that are not stress
+    work, q_i = sum_j m_j v_ij . ((Pi_ij/2 + Q_i) I - f^n (R_i + R_j)/2) . grad_i W_ij [W/kg]
+    (AV heating and artificial-stress work; each pair's work goes to its two particles, the
+    bulk pressure's by their own Q), for :func:`energy_rate`.
 
     Returns
     -------
@@ -526,7 +631,7 @@ def momentum_rate(pairs, f, sigma, R, prm, kid, nchunk=1):
     """
     n_owned, offsets, indices = pairs
     x, v, m, rho, h, body, c, state = f.x, f.v, f.m, f.rho, f.h, f.body, f.sound_speed, f.state
-    alpha, beta, eta2, h_factor, n_as = prm
+    alpha, beta, eta2, h_factor, n_as, av_form = prm
     A = _stress_over_rho2(sigma, rho)
     inv_w_dx = 1.0 / w_shape(1.0 / h_factor, kid)
     buf = np.zeros((nchunk, n_owned, 5))  # ax, ay, az, AV heat, artificial-stress work
@@ -549,23 +654,47 @@ def momentum_rate(pairs, f, sigma, R, prm, kid, nchunk=1):
                         continue
                 gx, gy, gz = g * dx, g * dy, g * dz                       # grad_i W_ij
                 vx, vy, vz = v[i, 0] - v[j, 0], v[i, 1] - v[j, 1], v[i, 2] - v[j, 2]
-                pi = _av_pi(vx * dx + vy * dy + vz * dz, r2, hij, 0.5 * (c[i] + c[j]),
-                            0.5 * (rho[i] + rho[j]), alpha, beta, eta2)
+                qi = qj = 0.0
+                if av_form == AV_BULK:   # bulk viscosity: q_i / rho_i^2 as a pressure ...
+                    qi = visc[i]
+                    qj = visc[j]
+                    pi = 0.0
+                    vr = vx * dx + vy * dy + vz * dz
+                    if vr < 0.0:         # ... and Pi_ij on the approach the smooth flow lacks
+                        smooth = 0.5 * (
+                            (rate[i, 0] + rate[j, 0]) * dx * dx
+                            + (rate[i, 1] + rate[j, 1]) * dy * dy
+                            + (rate[i, 2] + rate[j, 2]) * dz * dz
+                            + 2.0 * ((rate[i, 3] + rate[j, 3]) * dx * dy
+                                     + (rate[i, 4] + rate[j, 4]) * dy * dz
+                                     + (rate[i, 5] + rate[j, 5]) * dz * dx))
+                        res = vr - smooth
+                        if res < 0.0:
+                            pi = _av_pi(max(vr, res), r2, hij, 0.5 * (c[i] + c[j]),
+                                        0.5 * (rho[i] + rho[j]), alpha, beta, eta2)
+                else:
+                    pi = _av_pi(vx * dx + vy * dy + vz * dz, r2, hij, 0.5 * (c[i] + c[j]),
+                                0.5 * (rho[i] + rho[j]), alpha, beta, eta2)
+                    if av_form == AV_BALSARA:
+                        pi *= 0.5 * (visc[i] + visc[j])
+                pq = pi + qi + qj
                 fn = _power(w * inv_w_dx, n_as)
                 q0, q1, q2 = (fn * (R[i, 0] + R[j, 0]), fn * (R[i, 1] + R[j, 1]),
                               fn * (R[i, 2] + R[j, 2]))
                 q3, q4, q5 = (fn * (R[i, 3] + R[j, 3]), fn * (R[i, 4] + R[j, 4]),
                               fn * (R[i, 5] + R[j, 5]))
-                t0 = A[i, 0] + A[j, 0] + q0 - pi       # the pair tensor T_ij, [6]
-                t1 = A[i, 1] + A[j, 1] + q1 - pi
-                t2 = A[i, 2] + A[j, 2] + q2 - pi
+                t0 = A[i, 0] + A[j, 0] + q0 - pq       # the pair tensor T_ij, [6]
+                t1 = A[i, 1] + A[j, 1] + q1 - pq
+                t2 = A[i, 2] + A[j, 2] + q2 - pq
                 t3 = A[i, 3] + A[j, 3] + q3
                 t4 = A[i, 4] + A[j, 4] + q4
                 t5 = A[i, 5] + A[j, 5] + q5
                 fx = t0 * gx + t3 * gy + t5 * gz        # T_ij . grad_i W_ij
                 fy = t3 * gx + t1 * gy + t4 * gz
                 fz = t5 * gx + t4 * gy + t2 * gz
-                heat = 0.5 * pi * (vx * gx + vy * gy + vz * gz)
+                vg = vx * gx + vy * gy + vz * gz
+                heat_i = (0.5 * pi + qi) * vg
+                heat_j = (0.5 * pi + qj) * vg
                 work = -0.5 * (vx * (q0 * gx + q3 * gy + q5 * gz)
                                + vy * (q3 * gx + q1 * gy + q4 * gz)
                                + vz * (q5 * gx + q4 * gy + q2 * gz))
@@ -573,14 +702,14 @@ def momentum_rate(pairs, f, sigma, R, prm, kid, nchunk=1):
                 buf[ch, i, 0] += mj * fx
                 buf[ch, i, 1] += mj * fy
                 buf[ch, i, 2] += mj * fz
-                buf[ch, i, 3] += mj * heat
+                buf[ch, i, 3] += mj * heat_i
                 buf[ch, i, 4] += mj * work
                 if j < n_owned:
                     mi = m[i]
                     buf[ch, j, 0] -= mi * fx
                     buf[ch, j, 1] -= mi * fy
                     buf[ch, j, 2] -= mi * fz
-                    buf[ch, j, 3] += mi * heat
+                    buf[ch, j, 3] += mi * heat_j
                     buf[ch, j, 4] += mi * work
     out = _reduce(buf)
     return out[:, :3].copy(), out[:, 3] + out[:, 4], out[:, 3].copy()

@@ -6,10 +6,12 @@ One step of length dt, from (x_n, v_n, a_n, state_n):
 2. drift     x_{n+1/2} = x_n + dt/2 v_{n+1/2}
 3. kinematic rates at the midpoint: velocity gradient L, strain rate D, spin W, d rho/dt
 4. advance the material over dt: rho_{n+1} = rho_n + dt d rho/dt, then the material model
-   (``update_points``) turns D, W into S_{n+1}, p_{n+1}, c_{n+1}, plastic work
+   (``update_points``) turns D, W into S_{n+1}, p_{n+1}, c_{n+1}, plastic work; the AV's
+   per-particle state follows from the midpoint L: the bulk-viscosity pressure q (from div v,
+   with rho_{n+1}, c_{n+1}) or Balsara's factor (``SPHParameters.av``)
 5. drift     x_{n+1} = x_{n+1/2} + dt/2 v_{n+1/2}
-6. force rates at x_{n+1} with sigma_{n+1}: a_{n+1} (SPH + contact), dissipation; the AV and
-   the contact damping see the predicted v_{n+1} = v_{n+1/2} + dt/2 a_n
+6. force rates at x_{n+1} with sigma_{n+1} (and q): a_{n+1} (SPH + contact), dissipation; the
+   AV and the contact damping see the predicted v_{n+1} = v_{n+1/2} + dt/2 a_n
 7. advance the energy: e_{n+1} = e_n + dt (sigma_{n+1/2} : D / rho_{n+1/2} + (q_n + q_{n+1})/2)
    with q the dissipation (AV, artificial stress, contact damping) of the force stages
 8. kick      v_{n+1} = v_{n+1/2} + dt/2 a_{n+1}
@@ -17,7 +19,19 @@ One step of length dt, from (x_n, v_n, a_n, state_n):
 This is the central-difference scheme of explicit solid codes written with synchronised
 velocities; it needs one pair loop for the kinematics and one for the forces per step. The
 stress is advanced once per step with the midpoint strain rate, which is what the material
-update's interface (S updated in place over dt) expects.
+update's interface (S updated in place over dt) expects. As in hydrocodes, the bulk viscosity
+of a step comes from that step's (midpoint) volumetric strain rate.
+
+Energy bookkeeping: besides e, each particle accumulates the parts of de/dt on their own, by
+the same rule as e (J/kg): ``plastic_work`` (the material's Y deps_p / rho), ``av_work``,
+``art_stress_work`` (the artificial stress' work, which has either sign), ``contact_work``,
+``pressure_work`` ((tr sigma / 3) tr D / rho: compression energy, thermal expansion and JH-2
+bulking work) and ``failure_release`` (the elastic shear energy of points whose deviator the
+material update zeroed, as it heats e without being plastic work);
+:meth:`Solver.energy_budget` sums them with the elastic shear energy stored in S, and reports
+what they leave of the internal energy as ``unaccounted`` (the return map's and the time
+discretisation's residue; tests/sph/test_real_materials.py holds it to 0.5 % of the impact
+energy).
 
 The kinematic stage also gives each particle its body's outward surface normal and the
 direction to its failed neighbours (``normal``, ``crack``: :func:`.equations.kinematics`), which
@@ -37,8 +51,9 @@ import numpy as np
 from solver.materials import slots
 from solver.materials.state import Deformation, MaterialResponse, MaterialState
 
-from . import contact, equations
+from . import contact, equations, wall
 from .boundaries import GHOST_FIELDS, apply_fixed
+from .domain import SingleDomain
 from .kernels import SUPPORT, kernel_id
 from .neighbours import build_neighbours, max_displacement
 from .pairs import (
@@ -54,6 +69,8 @@ from .parameters import SPHParameters
 from .particles import Particles
 
 PHASES = ("neighbours", "forces", "material", "integration")
+_NO_VISC = np.zeros(0)  # the Monaghan form reads no per-particle AV state
+_NO_RATE = np.zeros((0, 6))
 
 
 @dataclass
@@ -76,6 +93,21 @@ class ForceRates:
     contact_heating: np.ndarray  # (N,) contact damping heat rate [W/kg]
 
 
+class _WithVelocity:
+    """The particles ``p`` read with another velocity ``v`` (nothing of ``p`` is changed)."""
+
+    __slots__ = ("_p", "v")
+
+    def __init__(self, p: Particles, v: np.ndarray):
+        self._p, self.v = p, v
+
+    def __getattr__(self, name):
+        return getattr(self._p, name)
+
+    def __len__(self) -> int:
+        return len(self._p)
+
+
 class Solver:
     """Updated-Lagrangian SPH for solids, advanced by :meth:`step`.
 
@@ -86,28 +118,48 @@ class Solver:
     material_params : np.ndarray
         The packed material table handed to ``material_update`` (``pack_materials(...)``).
     material_update : callable, optional
-        ``update_points(params, mat_id, rho, e, S, eps_p, damage, temperature, dp_bulk,
-        strain_rate, spin, dt, pressure, sound_speed, plastic_work)``; default
+        ``update_points(params, mat_id, state, deformation, dt, response)`` with the named
+        tuples of :mod:`solver.materials.state` (``MaterialState``, ``Deformation``,
+        ``MaterialResponse``); default
         ``solver.materials.update_points_parallel`` (the same results, over numba threads).
-    ghosts : object, optional
-        Ghost provider with ``select(particles, radius)`` and ``fill(particles) -> dict`` of
-        :data:`~solver.sph.boundaries.GHOST_FIELDS` (:class:`~solver.sph.boundaries.MirrorGhosts`
-        for symmetry planes, or a parallel halo).
+    ghosts : MirrorGhosts, optional
+        Mirror ghosts of the symmetry planes (:class:`~solver.sph.boundaries.MirrorGhosts`):
+        images of the owned particles and of the domain's halo.
+    domain : optional
+        Where the particles live (:mod:`solver.sph.domain`): :class:`SingleDomain` by default,
+        :class:`solver.parallel.MPIDomain` for one rank of a decomposed run.
+    wall : WallParameters, optional
+        A rigid push-only wall (:mod:`solver.sph.wall`): its force joins the contact forces,
+        its spring energy the contact spring energy, its damping heat the contact heating.
+
+    Attributes
+    ----------
+    ids : ndarray of int64 or None
+        Global id of each owned particle, in the order of the particle arrays (set by
+        :meth:`initialise`; the domain's redistribution keeps it in step with the particles).
+    neighbours : NeighbourList or None
+        The current half neighbour list of the owned particles.
+    steps, time, rebuilds : int, float, int
+        Steps taken, simulated time [s] and neighbour-list builds.
+    timings : dict of str to float
+        Wall time [s] spent in each of :data:`PHASES`.
 
     Examples
     --------
     >>> solver = Solver(SPHParameters(), table, update_points)      # doctest: +SKIP
+    >>> solver.initialise(particles)                                # doctest: +SKIP
     >>> for _ in range(100):                                        # doctest: +SKIP
     ...     solver.step(particles, solver.stable_dt(particles))
     """
 
     def __init__(self, params: SPHParameters, material_params: np.ndarray,
-                 material_update=None, ghosts=None):
+                 material_update=None, ghosts=None, domain=None, wall=None):
         if material_update is None:  # every point is independent: spread over numba threads
             from solver.materials import update_points_parallel as material_update
         self.params = params
         self._kid = kernel_id(params.kernel)
         self._momentum = equations.momentum_parameters(params)
+        self._av = equations.AV_IDS[params.av]
         self._contact = contact.contact_parameters(params)
         self.material_params = np.ascontiguousarray(material_params, dtype=np.float64)
         limit = self.material_params[:, slots.EROSION_STRAIN]
@@ -115,22 +167,32 @@ class Solver:
         self._erosion = np.where((limit > 0.0) & (limit < 1e29), limit, np.inf)
         self.material_update = material_update
         self.ghosts = ghosts
+        self.domain = SingleDomain() if domain is None else domain
+        self.wall = wall
         self.timings = dict.fromkeys(PHASES, 0.0)
         self.steps = 0
         self.rebuilds = 0
         self.time = 0.0
-        self._n = -1
-        self._offsets = None
-        self._indices = None
+        self.ids = None
+        self.neighbours = None
         self._slots = None
+        self._n = -1  # particles at the last build (-1: not initialised)
         self._x_build = None
         self._div_v = None
         self._skin = 0.0
 
     # -- setup ---------------------------------------------------------------------------------
-    def initialise(self, p: Particles) -> None:
-        """Validate ``p``, evaluate its EOS (pressure, sound speed) and its accelerations."""
+    def initialise(self, p: Particles, ids: np.ndarray | None = None) -> None:
+        """Validate ``p``, evaluate its EOS (pressure, sound speed) and its accelerations.
+
+        ``ids`` are the particles' global ids (default ``0 .. len(p) - 1``). The domain's first
+        redistribution happens here, so ``p`` may change length on a decomposed run.
+        """
         self._validate(p)
+        ids = np.arange(len(p)) if ids is None else ids
+        if len(ids) != len(p):
+            raise ValueError(f"{len(ids)} ids for {len(p)} particles")
+        self.ids = np.ascontiguousarray(ids, dtype=np.int64)
         zeros6 = np.zeros((len(p), 6))
         zeros3 = np.zeros((len(p), 3))
         t0 = time.perf_counter()
@@ -159,44 +221,65 @@ class Solver:
             raise ValueError("non-finite particle positions or velocities")
         if p.mat.min() < 0 or p.mat.max() >= self.material_params.shape[0]:
             raise ValueError("particle material ids outside the material table")
-        if self.ghosts is not None and hasattr(self.ghosts, "check_side"):
+        if self.ghosts is not None:
             self.ghosts.check_side(p.x)
+
+    def _require_initialised(self, p: Particles) -> None:
+        """Initialise on first use; refuse particles that changed behind the solver's back."""
+        if self._n < 0:
+            self.initialise(p)
+        elif len(p) != self._n:
+            raise ValueError(
+                f"{len(p)} particles given, the solver holds {self._n}: particles are added or "
+                "removed only by the domain's redistribution; call initialise() for a new set")
 
     # -- neighbours and ghosts -----------------------------------------------------------------
     def _build(self, p: Particles) -> None:
+        """Redistribute (the domain), choose the ghosts and build the neighbour list."""
         t0 = time.perf_counter()
+        moved = self.domain.redistribute(p, self.ids)
+        self.ids = moved.ids
+        if moved.changed:  # the last step's div v was per particle in the old order
+            self._div_v = np.zeros(len(p))
         h_max = float(p.h.max())
         self._skin = self.params.skin * h_max
+        radius = self.domain.global_max(SUPPORT * h_max + self._skin)
+        self.domain.select_halo(p, radius)
         if self.ghosts is not None:
-            self.ghosts.select(p, SUPPORT * h_max + self._skin)
+            self.ghosts.select(p, radius, halo=self.domain.halo_rows(p))
         x, h, body = self._gather(p, ("x", "h", "body"))
-        self._offsets, self._indices = build_neighbours(x, h, len(p), self._skin)
-        self._slots = equations.contact_slots(
-            NeighbourList(len(p), self._offsets, self._indices), body)
+        self.neighbours = NeighbourList(len(p), *build_neighbours(x, h, len(p), self._skin))
+        self._slots = equations.contact_slots(self.neighbours, body)
         self._x_build = p.x.copy()
         self._n = len(p)
         self.rebuilds += 1
         self.timings["neighbours"] += time.perf_counter() - t0
 
     def _ensure_neighbours(self, p: Particles, dt: float) -> None:
-        """Rebuild unless every particle stays within half the skin until the end of the step."""
-        if self._n != len(p) or self._offsets is None:
-            self._build(p)
-            return
+        """Rebuild unless every particle stays within half the skin until the end of the step.
+
+        On a decomposed run the decision is every process's (the domain's vote).
+        """
         t0 = time.perf_counter()
-        v_half = np.sqrt((p.v**2).sum(axis=1)).max() + 0.5 * dt * np.sqrt(
-            (p.accel**2).sum(axis=1)).max()
+        v_half = np.sqrt((p.v**2).sum(axis=1)).max(initial=0.0) + 0.5 * dt * np.sqrt(
+            (p.accel**2).sum(axis=1)).max(initial=0.0)
         moved = max_displacement(p.x, self._x_build) + dt * v_half
         self.timings["neighbours"] += time.perf_counter() - t0
-        if 2.0 * moved >= self._skin:
+        if self.domain.needs_rebuild(2.0 * moved >= self._skin):
             self._build(p)
 
     def _gather(self, p: Particles, names) -> list[np.ndarray]:
-        """Owned arrays followed by the ghosts' (no copy when there are no ghosts)."""
-        if self.ghosts is None or len(self.ghosts) == 0:
+        """Owned arrays followed by the halo's and the mirror ghosts' (no copy without ghosts).
+
+        The halo is refreshed on every call (collective on a decomposed run).
+        """
+        halo = self.domain.halo_rows(p)
+        images = (self.ghosts.fill(p, halo) if self.ghosts is not None and len(self.ghosts)
+                  else None)
+        extra = [g for g in (halo, images) if g is not None]
+        if not extra:
             return [getattr(p, n) for n in names]
-        g = self.ghosts.fill(p)
-        return [np.concatenate([getattr(p, n), g[n]]) for n in names]
+        return [np.concatenate([getattr(p, n), *(g[n] for g in extra)]) for n in names]
 
     def _pair_arrays(self, p: Particles, extra=()) -> tuple[PairArrays, list[np.ndarray]]:
         """The :class:`PairArrays` of the owned rows and ghosts, and the ``extra`` fields'."""
@@ -215,7 +298,7 @@ class Solver:
         """
         t0 = time.perf_counter()
         f, _ = self._pair_arrays(p)
-        pairs = NeighbourList(len(p), self._offsets, self._indices)
+        pairs = self.neighbours
         if self.params.use_correction:
             B = equations.correction_matrix(pairs, f, self._kid, equations.n_chunks())
         else:
@@ -229,56 +312,81 @@ class Solver:
         self.timings["forces"] += time.perf_counter() - t0
         return KinematicRates(L, D, W, rho_dot)
 
-    def force_rates(self, p: Particles, v_end: np.ndarray | None = None) -> ForceRates:
+    def force_rates(self, p: Particles, v: np.ndarray | None = None) -> ForceRates:
         """Accelerations (SPH stress + contact) and heating rates of the current state.
 
-        ``v_end`` (N, 3), if given, is the velocity the AV and the contact damping see instead of
-        ``p.v``: the step passes the end-of-step predictor v_{n+1/2} + dt/2 a_n, so that the
-        dissipated power is centred where the force acts (second order in dt).
+        ``v`` (N, 3), if given, is the velocity the AV and the contact damping see instead of
+        ``p.v`` (its ghosts included): the step passes the end-of-step predictor
+        v_{n+1/2} + dt/2 a_n, so that the dissipated power is centred where the force acts
+        (second order in dt).
         """
         t0 = time.perf_counter()
-        if v_end is not None:
-            v_saved = p.v
-            p.v = v_end
-        f, (pressure, S) = self._pair_arrays(p, ("pressure", "S"))
-        if v_end is not None:
-            p.v = v_saved
-        pairs = NeighbourList(len(p), self._offsets, self._indices)
+        source = p if v is None else _WithVelocity(p, v)
+        extra = {equations.AV_BULK: ("q_bulk", "strain_rate"),
+                 equations.AV_BALSARA: ("balsara",)}.get(self._av, ())
+        f, (pressure, S, *visc) = self._pair_arrays(source, ("pressure", "S", *extra))
         sigma = equations.total_stress(pressure, S)
         R = equations.artificial_stress(sigma, f.rho, self.params.art_stress_eps)
-        accel, diss, av = equations.momentum_rate(pairs, f, sigma, R, self._momentum, self._kid,
-                                                  equations.n_chunks())
-        a_c, heat_c = contact.contact_rate(pairs, f, self._contact, equations.n_chunks())
+        rate = _NO_RATE
+        if self._av == equations.AV_BULK:
+            visc, rate = visc[0] / f.rho**2, visc[1]  # q / rho^2: the momentum sum's pressure
+        elif self._av == equations.AV_BALSARA:
+            visc = visc[0]
+        else:
+            visc = _NO_VISC
+        accel, diss, av = equations.momentum_rate(self.neighbours, f, sigma, R, visc, rate,
+                                                  self._momentum, self._kid, equations.n_chunks())
+        a_c, heat_c = contact.contact_rate(self.neighbours, f, self._contact,
+                                           equations.n_chunks())
         accel += a_c
+        if self.wall is not None:
+            a_w, heat_w = wall.wall_rate(f.x, f.v, f.m, f.h, f.sound_speed, len(p), self.wall)
+            accel += a_w
+            heat_c = heat_c + heat_w
         self.timings["forces"] += time.perf_counter() - t0
         return ForceRates(accel, diss, av, heat_c)
 
     # -- step ----------------------------------------------------------------------------------
     def stable_dt(self, p: Particles) -> float:
-        """CFL step cfl min_i h_i / (c_i + |v_i| + 1.2 beta h_i max(0, -div v_i)) [s]."""
-        if self._n != len(p):
-            self.initialise(p)
+        """CFL step [s]: cfl min_i h_i / (c_i + |v_i| + s_i), the smallest over the processes.
+
+        s_i = 1.2 beta h_i max(0, -div v_i) for the pair viscosities (the quadratic term of
+        Monaghan's signal speed; the alpha c term is left out as before); for the bulk
+        viscosity s_i = 2 c_q h_i max(0, -div v_i), c_q = 3/14 beta, from the hydrocode step
+        h / (Q + sqrt(Q^2 + c^2)) >= h / (c + 2 Q), Q = c_q h |div v|. Its linear term needs no
+        share: as a viscosity nu = c_l c h it limits dt to h^2 / (6 nu) = 0.56 h / c (c_l = 0.3),
+        above the CFL step 0.3 h / c. The first call initialises the solver.
+        """
+        self._require_initialised(p)
         speed = np.sqrt((p.v**2).sum(axis=1))
-        compress = np.maximum(0.0, -self._div_v) if self._div_v.shape[0] == len(p) else 0.0
-        signal = p.sound_speed + speed + 1.2 * self.params.beta * p.h * compress
-        return float(self.params.cfl * np.min(p.h / signal))
+        compress = np.maximum(0.0, -self._div_v)
+        if self._av == equations.AV_BULK:
+            visc = 2.0 * equations.BULK_QUADRATIC_PER_BETA * self.params.beta * p.h * compress
+        else:
+            visc = 1.2 * self.params.beta * p.h * compress
+        signal = p.sound_speed + speed + visc
+        return self.domain.global_min(self.params.cfl * np.min(p.h / signal, initial=np.inf))
 
     def step(self, p: Particles, dt: float) -> None:
-        """Advance the particles ``p`` in place by ``dt`` [s] (see the module docstring)."""
+        """Advance the particles ``p`` in place by ``dt`` [s] (see the module docstring).
+
+        At a neighbour-list rebuild the domain may redistribute the particles, so on a decomposed
+        run ``p`` may change length (and :attr:`ids` with it).
+        """
         if not dt > 0:
             raise ValueError(f"time step must be positive, got {dt}")
-        if self._n != len(p):
-            self.initialise(p)
+        self._require_initialised(p)
         self._ensure_neighbours(p, dt)
         self._kick(p, 0.5 * dt)
         self._drift(p, 0.5 * dt)
         kin = self.kinematic_rates(p)
-        sigma_n, rho_mid = self._advance_material(p, kin, dt)
+        sigma_n, rho_mid, plastic = self._advance_material(p, kin, dt)
+        self._update_viscosity(p, kin)
         self._drift(p, 0.5 * dt)
         v_end = p.v + 0.5 * dt * p.accel
         apply_fixed(p.fixed, v_end)
-        forces = self.force_rates(p, v_end)
-        self._advance_energy(p, kin, forces, sigma_n, rho_mid, dt)
+        forces = self.force_rates(p, v=v_end)
+        self._advance_energy(p, kin, forces, sigma_n, rho_mid, plastic, dt)
         p.accel = forces.accel
         apply_fixed(p.fixed, p.accel)
         self._kick(p, 0.5 * dt)
@@ -297,7 +405,11 @@ class Solver:
         self.timings["integration"] += time.perf_counter() - t0
 
     def _advance_material(self, p: Particles, kin: KinematicRates, dt: float):
-        """Density and stress over dt from the midpoint kinematics; returns (sigma_n, rho_mid)."""
+        """Density and stress over dt from the midpoint kinematics.
+
+        Returns (sigma_n, rho_mid, plastic): the stress at the start of the step, the midpoint
+        density and the step's specific plastic work.
+        """
         t0 = time.perf_counter()
         sigma_n = equations.total_stress(p.pressure, p.S)
         rho_mid = p.rho + 0.5 * dt * kin.rho_dot
@@ -315,16 +427,29 @@ class Solver:
         p.plastic_work += plastic
         self._erode(p)
         self.timings["material"] += time.perf_counter() - t0
-        return sigma_n, rho_mid
+        return sigma_n, rho_mid, plastic
+
+    def _update_viscosity(self, p: Particles, kin: KinematicRates) -> None:
+        """The per-particle AV state the force stage reads: bulk q or Balsara's factor."""
+        t0 = time.perf_counter()
+        if self._av == equations.AV_BULK:
+            p.q_bulk = equations.bulk_viscosity(kin.L, p.rho, p.h, p.sound_speed,
+                                                self.params.alpha, self.params.beta)
+            p.strain_rate = kin.D
+        elif self._av == equations.AV_BALSARA:
+            p.balsara = equations.balsara_factor(kin.L, p.sound_speed, p.h,
+                                                 self.params.balsara_eps)
+        self.timings["forces"] += time.perf_counter() - t0
 
     def _erode(self, p: Particles) -> None:
         """Mark eroded the particles whose plastic strain reached their erosion strain."""
         if np.isfinite(self._erosion).any():
             p.eroded |= p.eps_p >= self._erosion[p.mat]
 
-    def _advance_energy(self, p, kin, forces, sigma_n, rho_mid, dt) -> None:
+    def _advance_energy(self, p, kin, forces, sigma_n, rho_mid, plastic, dt) -> None:
         t0 = time.perf_counter()
         sigma_mid = 0.5 * (sigma_n + equations.total_stress(p.pressure, p.S))
+        self._count_failure_release(p, kin, sigma_n, rho_mid, plastic, dt)
         heat = forces.dissipation + forces.contact_heating
         # dissipation by the trapezoidal rule, q_n from the last step's force stage: it is then
         # centred like the kicks that remove the same work from the kinetic energy
@@ -332,38 +457,86 @@ class Solver:
         p.e += dt * equations.energy_rate(sigma_mid, kin.D, rho_mid, heat_mid)
         p.heat_rate = heat
         p.av_work += dt * forces.av_heating
+        p.art_stress_work += dt * (forces.dissipation - forces.av_heating)
         p.contact_work += dt * forces.contact_heating
+        # the volumetric part of sigma : D / rho: (tr sigma / 3) tr D / rho
+        p.pressure_work += dt * (sigma_mid[:, 0] + sigma_mid[:, 1] + sigma_mid[:, 2]) / 3.0 * (
+            kin.D[:, 0] + kin.D[:, 1] + kin.D[:, 2]) / rho_mid
         self.timings["integration"] += time.perf_counter() - t0
+
+    def _count_failure_release(self, p, kin, sigma_n, rho_mid, plastic, dt) -> None:
+        """Add to ``failure_release`` the shear energy of points whose deviator the step zeroed.
+
+        A point that fails (metal damage 1, a fractured ceramic at zero pressure) has S set to 0
+        by the material update: the elastic shear energy it stored, S_n:S_n / (4 G rho), and the
+        step's deviatoric work (S_n / 2):D dt / rho stay in e as heat but are neither plastic work
+        (the material counts Y deps_p) nor stored; this counts them (J/kg).
+        """
+        lost = ~p.S.any(axis=1)
+        if not lost.any():
+            return
+        s_n = sigma_n[lost].copy()
+        s_n[:, :3] -= (s_n[:, 0] + s_n[:, 1] + s_n[:, 2])[:, None] / 3.0
+        lost = np.flatnonzero(lost)[s_n.any(axis=1)]
+        if lost.size == 0:
+            return
+        s_n = s_n[s_n.any(axis=1)]
+        g = self.material_params[p.mat[lost], slots.SHEAR]
+        d = kin.D[lost]
+        rho = rho_mid[lost]
+        ss = (s_n[:, :3] ** 2).sum(axis=1) + 2.0 * (s_n[:, 3:] ** 2).sum(axis=1)
+        sd = (s_n[:, :3] * d[:, :3]).sum(axis=1) + 2.0 * (s_n[:, 3:] * d[:, 3:]).sum(axis=1)
+        stored = np.divide(ss, 4.0 * g * rho, out=np.zeros(lost.size), where=g > 0)
+        p.failure_release[lost] += stored + 0.5 * sd * dt / rho - plastic[lost]
 
     # -- diagnostics ---------------------------------------------------------------------------
     def contact_spring_energy(self, p: Particles) -> float:
-        """Energy stored in the contact springs now [J]."""
-        if self._n != len(p):
-            self.initialise(p)
+        """Energy stored in the contact springs of this process's particles now [J]."""
+        self._require_initialised(p)
         f, _ = self._pair_arrays(p)
-        pairs = NeighbourList(len(p), self._offsets, self._indices)
-        return float(contact.contact_energy(pairs, f, self._contact))
+        return float(contact.contact_energy(self.neighbours, f, self._contact))
 
     def energy_budget(self, p: Particles) -> dict[str, float]:
-        """Energies [J] of kinetic, internal, contact spring, and their sum ``total``.
+        """Energies [J]: kinetic, internal, contact spring, their sum ``total``, and the budget.
 
-        Internal energy includes the heat of plastic work, AV and contact damping, which are
-        also listed on their own (``plastic_work``, ``av_work``, ``contact_work``).
+        The internal energy's parts (module docstring): ``plastic_work``, ``av_work``,
+        ``art_stress_work``, ``contact_work``, ``pressure_work``, ``failure_release``, and
+        ``elastic_shear``, the shear strain energy stored in S now, sum m S:S / (4 G rho) with G
+        of the particle's material (slot ``SHEAR``); ``unaccounted`` is the internal energy less
+        their sum (for particles that started with e = 0). The contact spring energy includes
+        the push wall's (:mod:`solver.sph.wall`).
 
-        With symmetry planes these are the energies of the modelled part only.
+        With symmetry planes these are the energies of the modelled part only; on a decomposed
+        run they are summed over the domain's processes.
         """
         kinetic = 0.5 * float(np.sum(p.m * (p.v**2).sum(axis=1)))
         internal = float(np.sum(p.m * p.e))
         spring = self.contact_spring_energy(p)
-        return {
-            "kinetic": kinetic,
-            "internal": internal,
+        g = self.material_params[p.mat, slots.SHEAR]
+        s2 = (p.S[:, :3] ** 2).sum(axis=1) + 2.0 * (p.S[:, 3:] ** 2).sum(axis=1)
+        shear = float(np.sum(np.divide(p.m * s2, 4.0 * g * p.rho, out=np.zeros(len(p)),
+                                       where=g > 0)))
+        parts = {
             "plastic_work": float(np.sum(p.m * p.plastic_work)),
             "av_work": float(np.sum(p.m * p.av_work)),
+            "art_stress_work": float(np.sum(p.m * p.art_stress_work)),
             "contact_work": float(np.sum(p.m * p.contact_work)),
+            "pressure_work": float(np.sum(p.m * p.pressure_work)),
+            "failure_release": float(np.sum(p.m * p.failure_release)),
+            "elastic_shear": shear,
+        }
+        if self.wall is not None:
+            spring += float(wall.wall_energy(p.x, p.m, p.h, p.sound_speed, len(p), self.wall))
+        local = {
+            "kinetic": kinetic,
+            "internal": internal,
+            **parts,
+            "unaccounted": internal - sum(parts.values()),
             "contact_spring": spring,
             "total": kinetic + internal + spring,
         }
+        total = self.domain.global_sum(np.array(list(local.values())))
+        return {k: float(v) for k, v in zip(local, total, strict=True)}
 
     def phase_fractions(self) -> dict[str, float]:
         """Share of the measured wall time spent in each phase."""

@@ -223,11 +223,8 @@ def test_surface_contact_is_never_attractive():
         p.v += rng.normal(scale=5.0, size=p.v.shape)
         p.sound_speed = np.full(len(p), 6000.0)
         solver = make_solver([AL6061_ELASTIC, SIC], prm)
-        solver._build(p)
-        solver.kinematic_rates(p)  # normals
-        solver.kinematic_rates(p)  # and their flatness
-        pairs = NeighbourList(len(p), solver._offsets, solver._indices)
-        acc, heat = contact_rate(pairs, pair_arrays(p), contact_parameters(prm), 3)
+        solver.initialise(p)  # the neighbour list, the normals and their flatness
+        acc, heat = contact_rate(solver.neighbours, pair_arrays(p), contact_parameters(prm), 3)
         top = p.body == 1
         assert np.any(acc[top, 2] > 0)
         assert np.all(acc[top, 2] >= -1e-9 * abs(acc).max())

@@ -107,8 +107,11 @@ def test_crack_decisions_conserve_momentum_exactly():
     sigma = eq.total_stress(p.pressure, p.S)
     R = eq.artificial_stress(sigma, p.rho, 0.3)
     prm = eq.momentum_parameters(SPHParameters())
-    a, _d, _av = eq.momentum_rate(pairs, f, sigma, R, prm, 0, 3)
-    a_all, _d, _av = eq.momentum_rate(pairs, pair_arrays(p, cracks=False), sigma, R, prm, 0, 3)
+    q = rng.uniform(0.0, 1e3, size=len(p))       # a bulk viscosity q / rho^2
+    rate = rng.normal(scale=1e4, size=(len(p), 6))  # and strain rates for its pair term
+    a, _d, _av = eq.momentum_rate(pairs, f, sigma, R, q, rate, prm, 0, 3)
+    a_all, _d, _av = eq.momentum_rate(pairs, pair_arrays(p, cracks=False), sigma, R, q, rate,
+                                      prm, 0, 3)
     scale = float(np.sum(p.m[:, None] * np.abs(a_all)))
     assert np.all(np.abs((p.m[:, None] * a).sum(axis=0)) < 1e-12 * scale)
     assert not np.allclose(a, a_all)  # the rule did cut pairs
