@@ -6,12 +6,14 @@ clamped plate edge, all degrees of freedom zero).
 
 A symmetry plane ``x_axis = position`` is represented by mirror ghosts: every particle (owned, or
 a ghost made by an earlier plane, so corners are covered) within the search radius of the plane
-is reflected across it, with the normal velocity component reversed and the shear components
-of the symmetric tensors (deviatoric stress, strain rate) that have one index along the normal
-sign-flipped. Ghosts are chosen when the neighbour list is built (:meth:`MirrorGhosts.select`)
-and refilled from the current owned state at every stage (:meth:`MirrorGhosts.fill`), so the
-ghost set and the neighbour list stay consistent between rebuilds. On a decomposed run the other
-processes' halo particles are mirrored too, by the same code (the ``halo`` argument).
+is reflected across it, with the normal component of each vector field (velocity, surface
+normal, crack direction: :data:`GHOST_VECTORS`) reversed and the shear components of the
+symmetric tensors (deviatoric stress, strain rate) that have one index along the normal
+sign-flipped; scalars (damage among them) are copied. Ghosts are chosen when the neighbour list
+is built (:meth:`MirrorGhosts.select`) and refilled from the current owned state at every stage
+(:meth:`MirrorGhosts.fill`), so the ghost set and the neighbour list stay consistent between
+rebuilds. On a decomposed run the other processes' halo particles are mirrored too, by the same
+code (the ``halo`` argument).
 """
 
 from __future__ import annotations
@@ -24,7 +26,10 @@ from .particles import Particles
 
 #: the per-particle arrays the pair loops read from ghosts
 GHOST_FIELDS = ("x", "v", "m", "rho", "h", "body", "mat", "pressure", "S", "sound_speed",
-                "q_bulk", "balsara", "strain_rate")
+                "q_bulk", "balsara", "strain_rate", "damage", "eroded", "normal", "flatness",
+                "crack")
+#: the ghost fields that are vectors, mirrored like the velocity
+GHOST_VECTORS = ("v", "normal", "crack")
 
 
 def apply_fixed(fixed: np.ndarray, *vectors: np.ndarray) -> None:
@@ -63,12 +68,12 @@ class MirrorGhosts:
     """Mirror ghosts for a list of symmetry planes.
 
     Each ghost is an affine image ``x_g = s * x[src] + t`` of a source particle (s = +-1 per
-    axis), with ``v_g = s * v[src]`` and S_ab (and the strain rate's D_ab) scaled by s_a s_b.
-    The sources are the owned particles, followed by the ``halo`` rows when another process's
-    particles are given too (:class:`solver.parallel.MPIDomain`): where a subdomain face meets a
-    plane the images of halo particles are needed, and the halo holds them, since an image is
-    never farther from an owned particle than its source (``|x_i + x_j| >= |x_i - x_j|`` for
-    ``x_i, x_j >= 0``).
+    axis), with ``v_g = s * v[src]`` (and so every field of :data:`GHOST_VECTORS`) and S_ab
+    (and the strain rate's D_ab) scaled by s_a s_b. The sources are the owned particles,
+    followed by the ``halo`` rows when another process's particles are given too
+    (:class:`solver.parallel.MPIDomain`): where a subdomain face meets a plane the images of
+    halo particles are needed, and the halo holds them, since an image is never farther from an
+    owned particle than its source (``|x_i + x_j| >= |x_i - x_j|`` for ``x_i, x_j >= 0``).
     """
 
     def __init__(self, planes: list[SymmetryPlane]):
@@ -117,7 +122,8 @@ class MirrorGhosts:
         s = self.s
         out = {name: self._source_rows(getattr(p, name), halo, name) for name in GHOST_FIELDS}
         out["x"] = s * out["x"] + self.t
-        out["v"] = s * out["v"]
+        for name in GHOST_VECTORS:
+            out[name] = s * out[name]
         shear = np.stack([s[:, 0] * s[:, 1], s[:, 1] * s[:, 2], s[:, 2] * s[:, 0]], axis=1)
         for name in ("S", "strain_rate"):  # symmetric tensors: T_ab -> s_a s_b T_ab
             out[name][:, 3:] *= shear

@@ -32,6 +32,13 @@ material update zeroed, as it heats e without being plastic work);
 what they leave of the internal energy as ``unaccounted`` (the return map's and the time
 discretisation's residue; tests/sph/test_real_materials.py holds it to 0.5 % of the impact
 energy).
+
+The kinematic stage also gives each particle its body's outward surface normal and the
+direction to its failed neighbours (``normal``, ``crack``: :func:`.equations.kinematics`), which
+the next force stage (contact normal, cracks) and the next kinematic stage (cracks) read. After
+the material update, a particle whose equivalent plastic strain reaches its material's
+``erosion_strain`` is eroded (``eroded``): from then on it takes part in no pair and flies on
+with its mass, momentum and energy (docs/numerics_failure.md).
 """
 
 from __future__ import annotations
@@ -41,7 +48,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from solver.materials.slots import SHEAR
+from solver.materials import slots
 from solver.materials.state import Deformation, MaterialResponse, MaterialState
 
 from . import contact, equations, wall
@@ -49,7 +56,15 @@ from .boundaries import GHOST_FIELDS, apply_fixed
 from .domain import SingleDomain
 from .kernels import SUPPORT, kernel_id
 from .neighbours import build_neighbours, max_displacement
-from .pairs import NeighbourList, PairArrays
+from .pairs import (
+    ERODED,
+    GATHERED,
+    OPEN,
+    STATE_SOURCES,
+    NeighbourList,
+    PairArrays,
+    make_pair_arrays,
+)
 from .parameters import SPHParameters
 from .particles import Particles
 
@@ -147,6 +162,9 @@ class Solver:
         self._av = equations.AV_IDS[params.av]
         self._contact = contact.contact_parameters(params)
         self.material_params = np.ascontiguousarray(material_params, dtype=np.float64)
+        limit = self.material_params[:, slots.EROSION_STRAIN]
+        # 0 (a table without the slot set) and the packed "no cap" 1e30 mean no erosion
+        self._erosion = np.where((limit > 0.0) & (limit < 1e29), limit, np.inf)
         self.material_update = material_update
         self.ghosts = ghosts
         self.domain = SingleDomain() if domain is None else domain
@@ -157,6 +175,7 @@ class Solver:
         self.time = 0.0
         self.ids = None
         self.neighbours = None
+        self._slots = None
         self._n = -1  # particles at the last build (-1: not initialised)
         self._x_build = None
         self._div_v = None
@@ -185,6 +204,8 @@ class Solver:
         self.timings["material"] += time.perf_counter() - t0
         self._build(p)
         self._div_v = np.zeros(len(p))
+        for _ in range(2):  # the normals, then their flatness, and the crack directions
+            self.kinematic_rates(p)
         forces = self.force_rates(p)
         p.accel = forces.accel
         p.heat_rate = forces.dissipation + forces.contact_heating
@@ -226,8 +247,9 @@ class Solver:
         self.domain.select_halo(p, radius)
         if self.ghosts is not None:
             self.ghosts.select(p, radius, halo=self.domain.halo_rows(p))
-        x, h = self._gather(p, ("x", "h"))
+        x, h, body = self._gather(p, ("x", "h", "body"))
         self.neighbours = NeighbourList(len(p), *build_neighbours(x, h, len(p), self._skin))
+        self._slots = equations.contact_slots(self.neighbours, body)
         self._x_build = p.x.copy()
         self._n = len(p)
         self.rebuilds += 1
@@ -259,18 +281,32 @@ class Solver:
             return [getattr(p, n) for n in names]
         return [np.concatenate([getattr(p, n), *(g[n] for g in extra)]) for n in names]
 
+    def _pair_arrays(self, p: Particles, extra=()) -> tuple[PairArrays, list[np.ndarray]]:
+        """The :class:`PairArrays` of the owned rows and ghosts, and the ``extra`` fields'."""
+        names = tuple(dict.fromkeys((*GATHERED, *STATE_SOURCES, *extra)))
+        arrays = dict(zip(names, self._gather(p, names), strict=True))
+        return (make_pair_arrays(arrays, self.params.crack_opening),
+                [arrays[name] for name in extra])
+
     # -- rates ---------------------------------------------------------------------------------
     def kinematic_rates(self, p: Particles) -> KinematicRates:
-        """Velocity gradient, strain rate, spin and density rate of the current state."""
+        """Velocity gradient, strain rate, spin and density rate of the current state.
+
+        Also sets ``p.normal``, ``p.flatness`` (of the particles with a neighbour of another
+        body; 0 elsewhere) and ``p.crack`` (:func:`.equations.kinematics`,
+        :func:`.equations.unit_normals`) for the stages that follow.
+        """
         t0 = time.perf_counter()
-        f = PairArrays(*self._gather(p, PairArrays._fields))
+        f, _ = self._pair_arrays(p)
         pairs = self.neighbours
         if self.params.use_correction:
             B = equations.correction_matrix(pairs, f, self._kid, equations.n_chunks())
         else:
             B = np.zeros((0, 3, 3))
-        L = equations.velocity_gradient(pairs, f, B, self.params.use_correction, self._kid,
-                                        equations.n_chunks())
+        cracks = bool(np.any(f.state & (OPEN | ERODED)))
+        L, KG, C = equations.kinematics(pairs, f, B, self.params.use_correction, self._kid,
+                                        equations.n_chunks(), self._slots, cracks)
+        p.normal, p.flatness, p.crack = equations.unit_normals(KG, self._slots, C, p.h)
         D, W = equations.strain_rate_and_spin(L)
         rho_dot = equations.continuity_rate(p.rho, L)
         self.timings["forces"] += time.perf_counter() - t0
@@ -288,10 +324,7 @@ class Solver:
         source = p if v is None else _WithVelocity(p, v)
         extra = {equations.AV_BULK: ("q_bulk", "strain_rate"),
                  equations.AV_BALSARA: ("balsara",)}.get(self._av, ())
-        gathered = self._gather(source, (*PairArrays._fields, "pressure", "S", *extra))
-        nf = len(PairArrays._fields)
-        arrays, (pressure, S), visc = gathered[:nf], gathered[nf:nf + 2], gathered[nf + 2:]
-        f = PairArrays(*arrays)
+        f, (pressure, S, *visc) = self._pair_arrays(source, ("pressure", "S", *extra))
         sigma = equations.total_stress(pressure, S)
         R = equations.artificial_stress(sigma, f.rho, self.params.art_stress_eps)
         rate = _NO_RATE
@@ -392,6 +425,7 @@ class Solver:
                              Deformation(kin.D, kin.W), dt,
                              MaterialResponse(p.pressure, p.sound_speed, plastic))
         p.plastic_work += plastic
+        self._erode(p)
         self.timings["material"] += time.perf_counter() - t0
         return sigma_n, rho_mid, plastic
 
@@ -406,6 +440,11 @@ class Solver:
             p.balsara = equations.balsara_factor(kin.L, p.sound_speed, p.h,
                                                  self.params.balsara_eps)
         self.timings["forces"] += time.perf_counter() - t0
+
+    def _erode(self, p: Particles) -> None:
+        """Mark eroded the particles whose plastic strain reached their erosion strain."""
+        if np.isfinite(self._erosion).any():
+            p.eroded |= p.eps_p >= self._erosion[p.mat]
 
     def _advance_energy(self, p, kin, forces, sigma_n, rho_mid, plastic, dt) -> None:
         t0 = time.perf_counter()
@@ -442,7 +481,7 @@ class Solver:
         if lost.size == 0:
             return
         s_n = s_n[s_n.any(axis=1)]
-        g = self.material_params[p.mat[lost], SHEAR]
+        g = self.material_params[p.mat[lost], slots.SHEAR]
         d = kin.D[lost]
         rho = rho_mid[lost]
         ss = (s_n[:, :3] ** 2).sum(axis=1) + 2.0 * (s_n[:, 3:] ** 2).sum(axis=1)
@@ -454,7 +493,7 @@ class Solver:
     def contact_spring_energy(self, p: Particles) -> float:
         """Energy stored in the contact springs of this process's particles now [J]."""
         self._require_initialised(p)
-        f = PairArrays(*self._gather(p, PairArrays._fields))
+        f, _ = self._pair_arrays(p)
         return float(contact.contact_energy(self.neighbours, f, self._contact))
 
     def energy_budget(self, p: Particles) -> dict[str, float]:
@@ -473,7 +512,7 @@ class Solver:
         kinetic = 0.5 * float(np.sum(p.m * (p.v**2).sum(axis=1)))
         internal = float(np.sum(p.m * p.e))
         spring = self.contact_spring_energy(p)
-        g = self.material_params[p.mat, SHEAR]
+        g = self.material_params[p.mat, slots.SHEAR]
         s2 = (p.S[:, :3] ** 2).sum(axis=1) + 2.0 * (p.S[:, 3:] ** 2).sum(axis=1)
         shear = float(np.sum(np.divide(p.m * s2, 4.0 * g * p.rho, out=np.zeros(len(p)),
                                        where=g > 0)))

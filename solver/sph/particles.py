@@ -33,6 +33,10 @@ FIELDS: dict[str, tuple[tuple[int, ...], type]] = {
     "q_bulk": ((), np.float64),        # bulk-viscosity pressure of the last step (av "bulk") [Pa]
     "balsara": ((), np.float64),       # Balsara factor of the last step (av "balsara") [-]
     "strain_rate": ((6,), np.float64),  # midpoint strain rate of the last step (av "bulk") [1/s]
+    "normal": ((3,), np.float64),      # outward unit normal of the body's surface, 0 inside [-]
+    "flatness": ((), np.float64),      # mean cosine of normal and neighbours' normals [-]
+    "crack": ((3,), np.float64),       # unit direction to failed neighbours, 0 if none [-]
+    "eroded": ((), np.bool_),          # removed from all interactions (erosion criterion)
     "mat": ((), np.int32),             # row of the packed material table
     "body": ((), np.int32),            # body id; different bodies meet only through contact
     "fixed": ((), np.bool_),           # clamped: velocity zero, not integrated
