@@ -30,6 +30,8 @@ GHOST_FIELDS = ("x", "v", "m", "rho", "h", "body", "mat", "pressure", "S", "soun
                 "crack")
 #: the ghost fields that are vectors, mirrored like the velocity
 GHOST_VECTORS = ("v", "normal", "crack")
+#: the ghost fields that are symmetric tensors [..., 6], whose shear components change sign
+GHOST_TENSORS = ("S", "strain_rate")
 
 
 def apply_fixed(fixed: np.ndarray, *vectors: np.ndarray) -> None:
@@ -81,6 +83,9 @@ class MirrorGhosts:
         self.src = np.zeros(0, np.int64)
         self.s = np.ones((0, 3))
         self.t = np.zeros((0, 3))
+        self._sources = 0
+        self._rows = np.zeros(0, np.int64)
+        self._shear = np.ones((0, 3))
 
     def __len__(self) -> int:
         return self.src.shape[0]
@@ -113,29 +118,40 @@ class MirrorGhosts:
             s = np.concatenate([s, s_new])
             t = np.concatenate([t, t_new])
         self.src, self.s, self.t = src[n:], s[n:], t[n:]
+        self._sources = n
+        self._rows = src  # every source once, then each ghost's source
+        self._shear = np.stack([self.s[:, 0] * self.s[:, 1], self.s[:, 1] * self.s[:, 2],
+                                self.s[:, 2] * self.s[:, 0]], axis=1)
 
     def fill(self, p: Particles, halo: dict | None = None) -> dict[str, np.ndarray]:
         """The ghosts' :data:`GHOST_FIELDS` from the current state of the sources.
 
         ``p`` and ``halo`` as given to :meth:`select` (the same rows, current values).
         """
-        s = self.s
-        out = {name: self._source_rows(getattr(p, name), halo, name) for name in GHOST_FIELDS}
-        out["x"] = s * out["x"] + self.t
-        for name in GHOST_VECTORS:
-            out[name] = s * out[name]
-        shear = np.stack([s[:, 0] * s[:, 1], s[:, 1] * s[:, 2], s[:, 2] * s[:, 0]], axis=1)
-        for name in ("S", "strain_rate"):  # symmetric tensors: T_ab -> s_a s_b T_ab
-            out[name][:, 3:] *= shear
-        return out
+        return {name: rows[self._sources:] for name, rows in
+                zip(GHOST_FIELDS, self.extend(p, GHOST_FIELDS, halo), strict=True)}
 
-    def _source_rows(self, owned: np.ndarray, halo: dict | None, name: str) -> np.ndarray:
-        """Rows ``src`` of the owned array followed by the halo's (a new array)."""
-        if halo is None:
-            return owned[self.src]
-        n = owned.shape[0]
-        own = self.src < n
-        rows = np.empty((len(self.src), *owned.shape[1:]), dtype=owned.dtype)
-        rows[own] = owned[self.src[own]]
-        rows[~own] = halo[name][self.src[~own] - n]
-        return rows
+    def extend(self, p: Particles, names, halo: dict | None = None) -> list[np.ndarray]:
+        """Each field of ``names``: the owned rows, the halo's (if given), then the ghosts'.
+
+        One gather per field (the solver's pair loops read these arrays); ``p`` and ``halo``
+        as given to :meth:`select`.
+        """
+        return [self._extended(getattr(p, name), None if halo is None else halo[name], name)
+                for name in names]
+
+    def _extended(self, owned: np.ndarray, halo_rows, name: str) -> np.ndarray:
+        sources = owned if halo_rows is None else np.concatenate([owned, halo_rows])
+        if sources.shape[0] != self._sources:
+            raise ValueError(f"{sources.shape[0]} source rows, the ghosts were selected from "
+                             f"{self._sources}")
+        out = sources.take(self._rows, axis=0)
+        images = out[self._sources:]
+        if name == "x":
+            images *= self.s
+            images += self.t
+        elif name in GHOST_VECTORS:
+            images *= self.s
+        elif name in GHOST_TENSORS:  # T_ab -> s_a s_b T_ab
+            images[:, 3:] *= self._shear
+        return out

@@ -226,15 +226,24 @@ def _pair(i, j, f, prm, zeta):
 
 @njit(cache=True, parallel=True, error_model="numpy")
 def contact_rate(pairs, f, prm, nchunk=1):
-    """Contact acceleration (n_owned, 3) [m/s^2] and damping heat rate (n_owned,) [W/kg].
+    """Contact acceleration, damping heat rate and spring energy of the owned rows.
 
     ``pairs`` a half :class:`~solver.sph.pairs.NeighbourList`, ``f`` the
     :class:`~solver.sph.pairs.PairArrays`, ``prm`` the :class:`ContactParameters`. Each pair
-    pushes both ends (a ghost end only feels it on its owner).
+    pushes both ends (a ghost end only feels it on its owner). The spring energy of each row is
+    that of the pairs in its list, counted as :func:`contact_energy` counts them (its sum is
+    that function's value, so the energy budget needs no pair loop of its own).
+
+    Returns
+    -------
+    accel : (n_owned, 3) [m/s^2]
+    heat : (n_owned,) [W/kg]
+    spring : (n_owned,) [J]
     """
     n_owned, offsets, indices = pairs
     m, body, state = f.m, f.body, f.state
     buf = np.zeros((nchunk, n_owned, 4))
+    spring = np.zeros(n_owned)  # row i's pairs only: each row is written by one chunk
     for ch in prange(nchunk):
         lo, hi = _rows(ch, nchunk, n_owned)
         for i in range(lo, hi):
@@ -242,7 +251,8 @@ def contact_rate(pairs, f, prm, nchunk=1):
                 j = indices[k]
                 if body[j] == body[i] or (state[i] | state[j]) & ERODED:
                     continue
-                f0, f1, f2, _e, power = _pair(i, j, f, prm, prm.damping)
+                f0, f1, f2, energy, power = _pair(i, j, f, prm, prm.damping)
+                spring[i] += energy if j < n_owned else 0.5 * energy
                 if f0 == 0.0 and f1 == 0.0 and f2 == 0.0:
                     continue
                 buf[ch, i, 0] += f0 / m[i]
@@ -255,7 +265,7 @@ def contact_rate(pairs, f, prm, nchunk=1):
                     buf[ch, j, 2] -= f2 / m[j]
                     buf[ch, j, 3] += 0.5 * power / m[j]
     out = _reduce(buf)
-    return out[:, :3].copy(), out[:, 3].copy()
+    return out[:, :3].copy(), out[:, 3].copy(), spring
 
 
 @njit(cache=True, parallel=True, error_model="numpy")

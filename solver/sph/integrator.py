@@ -91,6 +91,7 @@ class ForceRates:
     dissipation: np.ndarray   # (N,) AV + artificial-stress heat rate [W/kg]
     av_heating: np.ndarray    # (N,) AV part [W/kg]
     contact_heating: np.ndarray  # (N,) contact damping heat rate [W/kg]
+    contact_spring: float = 0.0  # energy in the contact pairs' springs at this state [J]
 
 
 class _WithVelocity:
@@ -180,6 +181,7 @@ class Solver:
         self._x_build = None
         self._div_v = None
         self._skin = 0.0
+        self._spring = None  # (steps, p.x, contact spring energy) of the last force stage
 
     # -- setup ---------------------------------------------------------------------------------
     def initialise(self, p: Particles, ids: np.ndarray | None = None) -> None:
@@ -210,6 +212,7 @@ class Solver:
         p.accel = forces.accel
         p.heat_rate = forces.dissipation + forces.contact_heating
         apply_fixed(p.fixed, p.v, p.accel)
+        self._spring = (self.steps, p.x, forces.contact_spring)
 
     def _validate(self, p: Particles) -> None:
         if len(p) == 0:
@@ -274,12 +277,11 @@ class Solver:
         The halo is refreshed on every call (collective on a decomposed run).
         """
         halo = self.domain.halo_rows(p)
-        images = (self.ghosts.fill(p, halo) if self.ghosts is not None and len(self.ghosts)
-                  else None)
-        extra = [g for g in (halo, images) if g is not None]
-        if not extra:
+        if self.ghosts is not None and len(self.ghosts):
+            return self.ghosts.extend(p, names, halo)
+        if halo is None:
             return [getattr(p, n) for n in names]
-        return [np.concatenate([getattr(p, n), *(g[n] for g in extra)]) for n in names]
+        return [np.concatenate([getattr(p, n), halo[n]]) for n in names]
 
     def _pair_arrays(self, p: Particles, extra=()) -> tuple[PairArrays, list[np.ndarray]]:
         """The :class:`PairArrays` of the owned rows and ghosts, and the ``extra`` fields'."""
@@ -336,15 +338,15 @@ class Solver:
             visc = _NO_VISC
         accel, diss, av = equations.momentum_rate(self.neighbours, f, sigma, R, visc, rate,
                                                   self._momentum, self._kid, equations.n_chunks())
-        a_c, heat_c = contact.contact_rate(self.neighbours, f, self._contact,
-                                           equations.n_chunks())
+        a_c, heat_c, spring = contact.contact_rate(self.neighbours, f, self._contact,
+                                                   equations.n_chunks())
         accel += a_c
         if self.wall is not None:
             a_w, heat_w = wall.wall_rate(f.x, f.v, f.m, f.h, f.sound_speed, len(p), self.wall)
             accel += a_w
             heat_c = heat_c + heat_w
         self.timings["forces"] += time.perf_counter() - t0
-        return ForceRates(accel, diss, av, heat_c)
+        return ForceRates(accel, diss, av, heat_c, float(spring.sum()))
 
     # -- step ----------------------------------------------------------------------------------
     def stable_dt(self, p: Particles) -> float:
@@ -392,6 +394,8 @@ class Solver:
         self._kick(p, 0.5 * dt)
         self.steps += 1
         self.time += dt
+        # the force stage ran at the end-of-step positions, which the budget then reads
+        self._spring = (self.steps, p.x, forces.contact_spring)
 
     def _kick(self, p: Particles, dt: float) -> None:
         t0 = time.perf_counter()
@@ -496,6 +500,16 @@ class Solver:
         f, _ = self._pair_arrays(p)
         return float(contact.contact_energy(self.neighbours, f, self._contact))
 
+    def _spring_energy_now(self, p: Particles) -> float:
+        """:meth:`contact_spring_energy`, from the last force stage when it ran at this state.
+
+        The spring energy reads positions, masses, sound speeds, normals and the pair state,
+        none of which changes between a step's force stage and its end.
+        """
+        if self._spring is not None and self._spring[0] == self.steps and self._spring[1] is p.x:
+            return self._spring[2]
+        return self.contact_spring_energy(p)
+
     def energy_budget(self, p: Particles) -> dict[str, float]:
         """Energies [J]: kinetic, internal, contact spring, their sum ``total``, and the budget.
 
@@ -511,7 +525,7 @@ class Solver:
         """
         kinetic = 0.5 * float(np.sum(p.m * (p.v**2).sum(axis=1)))
         internal = float(np.sum(p.m * p.e))
-        spring = self.contact_spring_energy(p)
+        spring = self._spring_energy_now(p)
         g = self.material_params[p.mat, slots.SHEAR]
         s2 = (p.S[:, :3] ** 2).sum(axis=1) + 2.0 * (p.S[:, 3:] ** 2).sum(axis=1)
         shear = float(np.sum(np.divide(p.m * s2, 4.0 * g * p.rho, out=np.zeros(len(p)),

@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 from solver.sph import SPHParameters
-from solver.sph.contact import contact_parameters, contact_rate
+from solver.sph.contact import contact_energy, contact_parameters, contact_rate
 from solver.sph.elastic import AL6061_ELASTIC, ElasticMaterial
 from solver.sph.lattice import box
 from solver.sph.neighbours import build_neighbours
@@ -33,13 +33,16 @@ def test_contact_force_is_repulsive_for_every_pair_approaching_or_separating():
         p.v += rng.normal(scale=5.0, size=p.v.shape)
         p.sound_speed = np.full(len(p), 6000.0)
         pairs = NeighbourList(len(p), *build_neighbours(p.x, p.h))
-        acc, heat = contact_rate(pairs, pair_arrays(p), contact_parameters(prm), 3)
+        acc, heat, spring = contact_rate(pairs, pair_arrays(p), contact_parameters(prm), 3)
         top = p.body == 1
         assert np.any(acc[top, 2] > 0)
         # the top body is pushed up and the bottom body down, never the reverse
         assert np.all(acc[top, 2] >= -1e-9 * abs(acc).max())
         assert np.all(acc[~top, 2] <= 1e-9 * abs(acc).max())
         assert np.all(heat >= 0.0)
+        # the force loop's spring energy is the energy loop's, to round-off
+        alone = contact_energy(pairs, pair_arrays(p), contact_parameters(prm))
+        assert alone > 0.0 and spring.sum() == pytest.approx(alone, rel=1e-13)
 
 
 def test_separating_bodies_are_not_held_and_bonded_materials_are():
@@ -224,7 +227,8 @@ def test_surface_contact_is_never_attractive():
         p.sound_speed = np.full(len(p), 6000.0)
         solver = make_solver([AL6061_ELASTIC, SIC], prm)
         solver.initialise(p)  # the neighbour list, the normals and their flatness
-        acc, heat = contact_rate(solver.neighbours, pair_arrays(p), contact_parameters(prm), 3)
+        acc, heat, _spring = contact_rate(solver.neighbours, pair_arrays(p),
+                                          contact_parameters(prm), 3)
         top = p.body == 1
         assert np.any(acc[top, 2] > 0)
         assert np.all(acc[top, 2] >= -1e-9 * abs(acc).max())
