@@ -53,8 +53,6 @@ def run_bench(case: Case, steps: int = 20, warm: int = 20, repeat: int = 3) -> B
 
     The blocks follow ``warm`` untimed steps, after the first step (which compiles).
     """
-    import numba
-
     if min(steps, repeat) < 1 or warm < 0:
         raise ValueError("steps and repeat must be >= 1 and warm >= 0")
     run = CaseRun(case)
@@ -75,7 +73,7 @@ def run_bench(case: Case, steps: int = 20, warm: int = 20, repeat: int = 3) -> B
         if best is None or t1 - t0 < best[0]:
             best = (t1 - t0, {k: after[k] - before[k] for k in after})
     return BenchResult(particles=run.initial.n, steps=steps, wall_s=best[0], phases_s=best[1],
-                       threads=numba.get_num_threads(), first_step_s=marks[1][0] - marks[0][0])
+                       threads=run.solver.threads, first_step_s=marks[1][0] - marks[0][0])
 
 
 def cold_compile_seconds(argv: list[str]) -> float:

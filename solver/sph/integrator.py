@@ -44,8 +44,10 @@ with its mass, momentum and energy (docs/numerics_failure.md).
 from __future__ import annotations
 
 import time
+from contextlib import contextmanager
 from dataclasses import dataclass
 
+import numba
 import numpy as np
 
 from solver.materials import slots
@@ -71,6 +73,18 @@ from .particles import Particles
 PHASES = ("neighbours", "forces", "material", "integration")
 _NO_VISC = np.zeros(0)  # the Monaghan form reads no per-particle AV state
 _NO_RATE = np.zeros((0, 6))
+
+#: owned particles a numba thread must have before a step uses it: every parallel region of a
+#: step (about 15) waits at its barrier for its slowest thread, which on a shared machine the OS
+#: may have descheduled. On 2 cores at load 3.5-4.2 (docs/performance.md) 2 threads were slower
+#: than 1 at every size measured (3.4x at 5,265 particles, 2x at 42,150, 1.6x at 101,860); the
+#: issue's idle-machine bench ran 101,860 particles on 2 threads, which this count keeps
+PARTICLES_PER_THREAD = 50_000
+
+
+def thread_count(n_owned: int, most: int) -> int:
+    """Numba threads for a step of ``n_owned`` particles: one per PARTICLES_PER_THREAD, 1..most."""
+    return max(1, min(int(most), n_owned // PARTICLES_PER_THREAD))
 
 
 @dataclass
@@ -144,6 +158,12 @@ class Solver:
         Steps taken, simulated time [s] and neighbour-list builds.
     timings : dict of str to float
         Wall time [s] spent in each of :data:`PHASES`.
+    max_threads : int
+        The most numba threads a step uses (numba's thread count when the solver was made:
+        ``NUMBA_NUM_THREADS``, or a rank's share of the cores); :meth:`initialise` and
+        :meth:`step` use :func:`thread_count` of them and restore numba's count after.
+    threads : int
+        The numba threads of the last :meth:`initialise` or :meth:`step`.
 
     Examples
     --------
@@ -171,6 +191,8 @@ class Solver:
         self.domain = SingleDomain() if domain is None else domain
         self.wall = wall
         self.timings = dict.fromkeys(PHASES, 0.0)
+        self.max_threads = numba.get_num_threads()
+        self.threads = self.max_threads
         self.steps = 0
         self.rebuilds = 0
         self.time = 0.0
@@ -184,12 +206,27 @@ class Solver:
         self._spring = None  # (steps, p.x, contact spring energy) of the last force stage
 
     # -- setup ---------------------------------------------------------------------------------
+    @contextmanager
+    def _threads(self, n_owned: int):
+        """Run the block on :func:`thread_count` numba threads; restore numba's count after."""
+        before = numba.get_num_threads()
+        self.threads = thread_count(n_owned, self.max_threads)
+        numba.set_num_threads(self.threads)
+        try:
+            yield
+        finally:
+            numba.set_num_threads(before)
+
     def initialise(self, p: Particles, ids: np.ndarray | None = None) -> None:
         """Validate ``p``, evaluate its EOS (pressure, sound speed) and its accelerations.
 
         ``ids`` are the particles' global ids (default ``0 .. len(p) - 1``). The domain's first
         redistribution happens here, so ``p`` may change length on a decomposed run.
         """
+        with self._threads(len(p)):
+            self._initialise(p, ids)
+
+    def _initialise(self, p: Particles, ids) -> None:
         self._validate(p)
         ids = np.arange(len(p)) if ids is None else ids
         if len(ids) != len(p):
@@ -378,6 +415,10 @@ class Solver:
         if not dt > 0:
             raise ValueError(f"time step must be positive, got {dt}")
         self._require_initialised(p)
+        with self._threads(len(p)):
+            self._step(p, dt)
+
+    def _step(self, p: Particles, dt: float) -> None:
         self._ensure_neighbours(p, dt)
         self._kick(p, 0.5 * dt)
         self._drift(p, 0.5 * dt)

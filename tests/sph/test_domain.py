@@ -1,10 +1,12 @@
 """The solver's seams: its domain, the explicit velocity of the force stage, particle counts."""
 
+import numba
 import numpy as np
 import pytest
 
 from solver.sph.domain import SingleDomain
 from solver.sph.elastic import AL6061_ELASTIC
+from solver.sph.integrator import PARTICLES_PER_THREAD, thread_count
 from solver.sph.lattice import box
 
 from .helpers import make_solver
@@ -61,3 +63,14 @@ def test_single_domain_communicates_nothing():
     assert d.global_min(2.0) == 2.0 and d.global_max(3.0) == 3.0
     np.testing.assert_array_equal(d.global_sum([1.0, 2.0]), [1.0, 2.0])
     np.testing.assert_array_equal(d.allgather(np.array([4.0])), [4.0])
+
+
+def test_small_problems_step_on_one_thread_and_numba_keeps_its_count():
+    assert thread_count(10, 8) == 1
+    assert thread_count(3 * PARTICLES_PER_THREAD, 2) == 2  # the user's bound caps it
+    assert thread_count(3 * PARTICLES_PER_THREAD, 8) == 3
+    p = _block()
+    solver = make_solver([AL6061_ELASTIC])
+    before = numba.get_num_threads()
+    solver.step(p, solver.stable_dt(p))
+    assert solver.threads == 1 and numba.get_num_threads() == before
