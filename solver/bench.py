@@ -13,6 +13,7 @@ an empty numba cache.
 from __future__ import annotations
 
 import os
+import resource
 import subprocess
 import sys
 import tempfile
@@ -33,11 +34,25 @@ class BenchResult:
     phases_s: dict
     threads: int
     first_step_s: float
+    pairs: int = 0            # listed pairs (half neighbour list) at the end
+    peak_rss_bytes: int = 0   # the process's peak resident memory
+    base_rss_bytes: int = 0   # its resident memory before the case was set up
+    physics: dict | None = None  # the numerical options the run used (:data:`PHYSICS`)
 
     @property
     def rate(self) -> float:
         """Particle-steps per second of the best block."""
         return self.particles * self.steps / self.wall_s
+
+    @property
+    def ns_per_pair(self) -> float:
+        """Wall time of the ``forces`` phase per listed pair and step (ns; both pair loops)."""
+        return self.phases_s.get("forces", 0.0) / self.steps / max(self.pairs, 1) * 1e9
+
+    @property
+    def bytes_per_particle(self) -> float:
+        """Peak resident memory added by the run, per particle (bytes)."""
+        return (self.peak_rss_bytes - self.base_rss_bytes) / self.particles
 
     @property
     def other_s(self) -> float:
@@ -48,6 +63,25 @@ class BenchResult:
         return self.wall_s - sum(self.phases_s.values())
 
 
+#: the :class:`~solver.sph.SPHParameters` that say which physics a benchmark ran
+PHYSICS = ("kernel", "av", "use_correction", "contact_normal", "contact_friction",
+           "crack_opening", "art_stress_eps", "skin")
+
+
+def resident_bytes() -> int:
+    """This process's resident memory now (bytes; Linux ``/proc``, else the peak so far)."""
+    try:
+        with open("/proc/self/statm") as f:
+            return int(f.read().split()[1]) * os.sysconf("SC_PAGE_SIZE")
+    except OSError:
+        return peak_resident_bytes()
+
+
+def peak_resident_bytes() -> int:
+    """This process's peak resident memory (bytes; ru_maxrss is in KiB on Linux)."""
+    return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024
+
+
 def run_bench(case: Case, steps: int = 20, warm: int = 20, repeat: int = 3) -> BenchResult:
     """Time ``repeat`` blocks of ``steps`` steps of the run loop; keep the best block.
 
@@ -55,6 +89,7 @@ def run_bench(case: Case, steps: int = 20, warm: int = 20, repeat: int = 3) -> B
     """
     if min(steps, repeat) < 1 or warm < 0:
         raise ValueError("steps and repeat must be >= 1 and warm >= 0")
+    base = resident_bytes()
     run = CaseRun(case)
     marks = []  # (wall clock, phase timers) at the t = 0 row and after every step
 
@@ -73,7 +108,10 @@ def run_bench(case: Case, steps: int = 20, warm: int = 20, repeat: int = 3) -> B
         if best is None or t1 - t0 < best[0]:
             best = (t1 - t0, {k: after[k] - before[k] for k in after})
     return BenchResult(particles=run.initial.n, steps=steps, wall_s=best[0], phases_s=best[1],
-                       threads=run.solver.threads, first_step_s=marks[1][0] - marks[0][0])
+                       threads=run.solver.threads, first_step_s=marks[1][0] - marks[0][0],
+                       pairs=int(run.solver.neighbours.offsets[-1]),
+                       peak_rss_bytes=peak_resident_bytes(), base_rss_bytes=base,
+                       physics={k: getattr(run.solver.params, k) for k in PHYSICS})
 
 
 def cold_compile_seconds(argv: list[str]) -> float:

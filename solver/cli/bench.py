@@ -49,6 +49,9 @@ def run(args: argparse.Namespace) -> int:
               "phases_ms_per_step": {k: v / result.steps * 1e3
                                      for k, v in result.phases_s.items()},
               "other_ms_per_step": result.other_s / result.steps * 1e3,
+              "pairs": result.pairs, "ns_per_pair": result.ns_per_pair,
+              "peak_rss_bytes": result.peak_rss_bytes,
+              "bytes_per_particle": result.bytes_per_particle, "physics": result.physics,
               "first_step_s": result.first_step_s, "cold_compile_s": cold,
               "load_average": os.getloadavg()[0]}
     if args.json:
@@ -58,6 +61,11 @@ def run(args: argparse.Namespace) -> int:
     print(f"{result.particles} particles, {result.threads} numba threads, best of {args.repeat} "
           f"blocks of {result.steps} steps (load average {record['load_average']:.1f})")
     print(f"  {result.rate:.3g} particle-steps/s, {result.wall_s / result.steps * 1e3:.1f} ms/step")
+    print(f"  forces {result.ns_per_pair:.1f} ns per listed pair ({result.pairs} pairs, "
+          f"{result.pairs / result.particles:.1f} per particle, half list)")
+    print(f"  peak memory {result.bytes_per_particle:.0f} bytes per particle (peak resident "
+          f"{result.peak_rss_bytes / 2**20:.0f} MiB)")
+    print("  physics: " + ", ".join(f"{k}={v}" for k, v in result.physics.items()))
     for name, seconds in result.phases_s.items():
         print(f"  {name:<12}{seconds / result.steps * 1e3:8.1f} ms/step ({seconds / total:.0%})")
     print(f"  {'other':<12}{result.other_s / result.steps * 1e3:8.1f} ms/step (time step, time "

@@ -26,6 +26,9 @@ def test_bench_json_is_consistent():
     assert 0.5 * r["wall_s"] < phases <= 1.01 * r["wall_s"]
     assert set(r["phases_ms_per_step"]) == {"neighbours", "forces", "material", "integration"}
     assert r["cold_compile_s"] is None
+    assert r["pairs"] > r["particles"] and r["ns_per_pair"] > 0
+    assert r["peak_rss_bytes"] > 0 and r["bytes_per_particle"] > 0
+    assert r["physics"]["av"] == "bulk" and r["physics"]["contact_normal"] == "surface"
 
 
 def test_bench_bad_arguments_exit_2():
