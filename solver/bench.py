@@ -69,7 +69,7 @@ PHYSICS = ("kernel", "av", "use_correction", "contact_normal", "contact_friction
 
 
 def resident_bytes() -> int:
-    """This process's resident memory now (bytes; Linux ``/proc``, else the peak so far)."""
+    """Resident memory of this process now (bytes; Linux ``/proc``, else the peak so far)."""
     try:
         with open("/proc/self/statm") as f:
             return int(f.read().split()[1]) * os.sysconf("SC_PAGE_SIZE")
@@ -78,7 +78,7 @@ def resident_bytes() -> int:
 
 
 def peak_resident_bytes() -> int:
-    """This process's peak resident memory (bytes; ru_maxrss is in KiB on Linux)."""
+    """Peak resident memory of this process (bytes; ru_maxrss is in KiB on Linux)."""
     return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024
 
 
