@@ -44,8 +44,10 @@ with its mass, momentum and energy (docs/numerics_failure.md).
 from __future__ import annotations
 
 import time
+from contextlib import contextmanager
 from dataclasses import dataclass
 
+import numba
 import numpy as np
 
 from solver.materials import slots
@@ -72,6 +74,18 @@ PHASES = ("neighbours", "forces", "material", "integration")
 _NO_VISC = np.zeros(0)  # the Monaghan form reads no per-particle AV state
 _NO_RATE = np.zeros((0, 6))
 
+#: owned particles a numba thread must have before a step uses it: every parallel region of a
+#: step (about 15) waits at its barrier for its slowest thread, which on a shared machine the OS
+#: may have descheduled. On 2 cores at load 3.5-4.2 (docs/performance.md) 2 threads were slower
+#: than 1 at every size measured (3.4x at 5,265 particles, 2x at 42,150, 1.6x at 101,860); the
+#: issue's idle-machine bench ran 101,860 particles on 2 threads, which this count keeps
+PARTICLES_PER_THREAD = 50_000
+
+
+def thread_count(n_owned: int, most: int) -> int:
+    """Numba threads for a step of ``n_owned`` particles: one per PARTICLES_PER_THREAD, 1..most."""
+    return max(1, min(int(most), n_owned // PARTICLES_PER_THREAD))
+
 
 @dataclass
 class KinematicRates:
@@ -91,6 +105,7 @@ class ForceRates:
     dissipation: np.ndarray   # (N,) AV + artificial-stress heat rate [W/kg]
     av_heating: np.ndarray    # (N,) AV part [W/kg]
     contact_heating: np.ndarray  # (N,) contact damping heat rate [W/kg]
+    contact_spring: float = 0.0  # energy in the contact pairs' springs at this state [J]
 
 
 class _WithVelocity:
@@ -143,6 +158,12 @@ class Solver:
         Steps taken, simulated time [s] and neighbour-list builds.
     timings : dict of str to float
         Wall time [s] spent in each of :data:`PHASES`.
+    max_threads : int
+        The most numba threads a step uses (numba's thread count when the solver was made:
+        ``NUMBA_NUM_THREADS``, or a rank's share of the cores); :meth:`initialise` and
+        :meth:`step` use :func:`thread_count` of them and restore numba's count after.
+    threads : int
+        The numba threads of the last :meth:`initialise` or :meth:`step`.
 
     Examples
     --------
@@ -170,6 +191,8 @@ class Solver:
         self.domain = SingleDomain() if domain is None else domain
         self.wall = wall
         self.timings = dict.fromkeys(PHASES, 0.0)
+        self.max_threads = numba.get_num_threads()
+        self.threads = self.max_threads
         self.steps = 0
         self.rebuilds = 0
         self.time = 0.0
@@ -180,14 +203,30 @@ class Solver:
         self._x_build = None
         self._div_v = None
         self._skin = 0.0
+        self._spring = None  # (steps, p.x, contact spring energy) of the last force stage
 
     # -- setup ---------------------------------------------------------------------------------
+    @contextmanager
+    def _threads(self, n_owned: int):
+        """Run the block on :func:`thread_count` numba threads; restore numba's count after."""
+        before = numba.get_num_threads()
+        self.threads = thread_count(n_owned, self.max_threads)
+        numba.set_num_threads(self.threads)
+        try:
+            yield
+        finally:
+            numba.set_num_threads(before)
+
     def initialise(self, p: Particles, ids: np.ndarray | None = None) -> None:
         """Validate ``p``, evaluate its EOS (pressure, sound speed) and its accelerations.
 
         ``ids`` are the particles' global ids (default ``0 .. len(p) - 1``). The domain's first
         redistribution happens here, so ``p`` may change length on a decomposed run.
         """
+        with self._threads(len(p)):
+            self._initialise(p, ids)
+
+    def _initialise(self, p: Particles, ids) -> None:
         self._validate(p)
         ids = np.arange(len(p)) if ids is None else ids
         if len(ids) != len(p):
@@ -210,6 +249,7 @@ class Solver:
         p.accel = forces.accel
         p.heat_rate = forces.dissipation + forces.contact_heating
         apply_fixed(p.fixed, p.v, p.accel)
+        self._spring = (self.steps, p.x, forces.contact_spring)
 
     def _validate(self, p: Particles) -> None:
         if len(p) == 0:
@@ -274,12 +314,11 @@ class Solver:
         The halo is refreshed on every call (collective on a decomposed run).
         """
         halo = self.domain.halo_rows(p)
-        images = (self.ghosts.fill(p, halo) if self.ghosts is not None and len(self.ghosts)
-                  else None)
-        extra = [g for g in (halo, images) if g is not None]
-        if not extra:
+        if self.ghosts is not None and len(self.ghosts):
+            return self.ghosts.extend(p, names, halo)
+        if halo is None:
             return [getattr(p, n) for n in names]
-        return [np.concatenate([getattr(p, n), *(g[n] for g in extra)]) for n in names]
+        return [np.concatenate([getattr(p, n), halo[n]]) for n in names]
 
     def _pair_arrays(self, p: Particles, extra=()) -> tuple[PairArrays, list[np.ndarray]]:
         """The :class:`PairArrays` of the owned rows and ghosts, and the ``extra`` fields'."""
@@ -336,15 +375,15 @@ class Solver:
             visc = _NO_VISC
         accel, diss, av = equations.momentum_rate(self.neighbours, f, sigma, R, visc, rate,
                                                   self._momentum, self._kid, equations.n_chunks())
-        a_c, heat_c = contact.contact_rate(self.neighbours, f, self._contact,
-                                           equations.n_chunks())
+        a_c, heat_c, spring = contact.contact_rate(self.neighbours, f, self._contact,
+                                                   equations.n_chunks())
         accel += a_c
         if self.wall is not None:
             a_w, heat_w = wall.wall_rate(f.x, f.v, f.m, f.h, f.sound_speed, len(p), self.wall)
             accel += a_w
             heat_c = heat_c + heat_w
         self.timings["forces"] += time.perf_counter() - t0
-        return ForceRates(accel, diss, av, heat_c)
+        return ForceRates(accel, diss, av, heat_c, float(spring.sum()))
 
     # -- step ----------------------------------------------------------------------------------
     def stable_dt(self, p: Particles) -> float:
@@ -376,6 +415,10 @@ class Solver:
         if not dt > 0:
             raise ValueError(f"time step must be positive, got {dt}")
         self._require_initialised(p)
+        with self._threads(len(p)):
+            self._step(p, dt)
+
+    def _step(self, p: Particles, dt: float) -> None:
         self._ensure_neighbours(p, dt)
         self._kick(p, 0.5 * dt)
         self._drift(p, 0.5 * dt)
@@ -392,6 +435,8 @@ class Solver:
         self._kick(p, 0.5 * dt)
         self.steps += 1
         self.time += dt
+        # the force stage ran at the end-of-step positions, which the budget then reads
+        self._spring = (self.steps, p.x, forces.contact_spring)
 
     def _kick(self, p: Particles, dt: float) -> None:
         t0 = time.perf_counter()
@@ -496,6 +541,16 @@ class Solver:
         f, _ = self._pair_arrays(p)
         return float(contact.contact_energy(self.neighbours, f, self._contact))
 
+    def _spring_energy_now(self, p: Particles) -> float:
+        """:meth:`contact_spring_energy`, from the last force stage when it ran at this state.
+
+        The spring energy reads positions, masses, sound speeds, normals and the pair state,
+        none of which changes between a step's force stage and its end.
+        """
+        if self._spring is not None and self._spring[0] == self.steps and self._spring[1] is p.x:
+            return self._spring[2]
+        return self.contact_spring_energy(p)
+
     def energy_budget(self, p: Particles) -> dict[str, float]:
         """Energies [J]: kinetic, internal, contact spring, their sum ``total``, and the budget.
 
@@ -511,7 +566,7 @@ class Solver:
         """
         kinetic = 0.5 * float(np.sum(p.m * (p.v**2).sum(axis=1)))
         internal = float(np.sum(p.m * p.e))
-        spring = self.contact_spring_energy(p)
+        spring = self._spring_energy_now(p)
         g = self.material_params[p.mat, slots.SHEAR]
         s2 = (p.S[:, :3] ** 2).sum(axis=1) + 2.0 * (p.S[:, 3:] ** 2).sum(axis=1)
         shear = float(np.sum(np.divide(p.m * s2, 4.0 * g * p.rho, out=np.zeros(len(p)),
