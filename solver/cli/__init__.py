@@ -25,6 +25,7 @@ COMMANDS = {
     "render": "solver.cli.render",
     "taylor": "solver.cli.taylor",
     "ballistic-limit": "solver.cli.ballistic",
+    "validate": "solver.cli.validate",
 }
 
 

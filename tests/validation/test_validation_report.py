@@ -1,0 +1,125 @@
+"""The validation report: % differences, goals, missed-goal reasons, on made-up results."""
+
+import math
+
+import pytest
+
+from solver.validation import report, scoring
+from solver.validation.suite import FULL, QUICK, build_suite, study_points
+
+
+def _by_name(suite):
+    return {e.name: e for e in suite}
+
+
+def _taylor_result(lf, dm, w, status="stopped"):
+    return {"final_length_mm": lf, "mushroom_diameter_mm": dm, "w_mm": w, "status": status,
+            "particles": 1234, "wall_s": 56.7,
+            "profile": {"z_mm": [0.5, 1.5, 10.0, 20.0], "radius_mm": [5.5, 5.0, 4.0, 3.9]}}
+
+
+def test_percent_difference_and_goal():
+    assert scoring.percent_difference(23.6, 22.479) == pytest.approx(4.98688, rel=1e-5)
+    assert math.isnan(scoring.percent_difference(None, 22.479))
+    assert math.isnan(scoring.percent_difference(1.0, math.nan))
+    assert math.isnan(scoring.percent_difference(1.0, 0.0))
+    # the goal's edge: 3 % exactly is met, just above is not
+    assert scoring.Comparison("lf", "L_f", 103.0, 100.0, 3.0).meets is True
+    assert scoring.Comparison("lf", "L_f", 96.9, 100.0, 3.0).meets is False
+    assert scoring.Comparison("w", "W", 9.0, 8.0).meets is None  # no goal
+    assert scoring.Comparison("dm", "D_m", 9.0, math.nan, 6.0).meets is None  # not reported
+
+
+def test_suite_has_the_asked_experiments_with_one_command_each():
+    suite = build_suite(FULL)
+    names = [e.name for e in suite]
+    assert len(names) == len(set(names))
+    assert sum(e.series == "4340" and not e.study for e in suite) == 3
+    assert sum(e.series == "6061" for e in suite) == 28  # Wilkins & Guinan, room temperature
+    plates = [e for e in suite if e.series == "v50"]
+    assert [e.measured["v50"] for e in plates] == [162.0, 218.0, 339.0]
+    # the FSP: 53.78 g over 7850 kg/m^3 * pi * (9.95 mm)^2 = 22.027 mm
+    assert plates[0].argv[plates[0].argv.index("--length-mm") + 1] == "22.0270"
+    # nothing numerical per experiment: no --sph flag anywhere
+    assert not any("--sph" in e.argv for e in suite)
+    spacings = [e.spacing_mm for e in study_points(suite)]
+    assert spacings == pytest.approx([7.62 / 16, 7.62 / 24, 7.62 / 32])
+
+
+def test_taylor_row_difference_and_missed_goal():
+    e = _by_name(build_suite(QUICK))["taylor-4340-L25.4-V208"]
+    # measured: Lf 22.479, Dm 11.1, W 8.32 mm
+    record = {"result": _taylor_result(lf=23.6, dm=11.4, w=8.0), "error": None}
+    row = report.taylor_row(e, record)
+    cells = [c.strip() for c in row.strip("|").split("|")]
+    assert cells[4:8] == ["22.48", "23.60", "+5.0 %", "**no**"]   # 100 (23.6 - 22.479) / 22.479
+    assert cells[8:12] == ["11.10", "11.40", "+2.7 %", "yes"]     # 100 (11.4 - 11.1) / 11.1
+    assert cells[12:15] == ["8.32", "8.00", "-3.8 %"]             # W: no goal column
+    assert cells[-3:] == ["stopped", "1234", "57"]
+    misses = report.missed_goals([(e, record)], study=[])
+    assert len(misses) == 1 and "L_f +5.0 % (goal 3 %)" in misses[0]
+    assert "shortens less than in the experiment" in misses[0]
+    # within the goal: nothing listed
+    ok = {"result": _taylor_result(lf=22.6, dm=11.4, w=8.0), "error": None}
+    assert report.missed_goals([(e, ok)], study=[]) == []
+
+
+def test_miss_reason_says_when_the_spacing_cannot_decide_and_what_the_study_shows():
+    suite = build_suite(QUICK)
+    e = _by_name(suite)["taylor-4340-L25.4-V208"]
+    # D_m -8 %: beyond 6 %, but within 6 % + one spacing (0.95 / 11.1 = 8.6 %)
+    c = scoring.Comparison("dm", "D_m (mm)", 0.92 * 11.1, 11.1, 6.0)
+    points = study_points(suite)
+    study = [(p, _taylor_result(lf=22.0 + i, dm=10.0, w=8.0)) for i, p in enumerate(points)]
+    why = scoring.miss_reason(e, c, {"status": "stopped"}, study)
+    assert "spreads less" in why and "+-8.6 %" in why
+    # the study's L_f from its coarsest (22.0) to its finest (23.0): +4.5 %, not converged
+    c_lf = scoring.Comparison("lf", "L_f (mm)", 21.0, 22.479, 3.0)
+    why_lf = scoring.miss_reason(e, c_lf, {"status": "unfinished"}, study)
+    assert "end-time cap" in why_lf and "+4.5 %" in why_lf and "not converged" in why_lf
+
+
+def test_v50_row_and_failed_search(tmp_path):
+    plate = [e for e in build_suite(QUICK) if e.series == "v50"][0]
+    runs = [{"v0": 81.0, "perforated": False, "v_r": 0.0, "status": "stopped"},
+            {"v0": 243.0, "perforated": True, "v_r": 180.0, "status": "perforated"}]
+    record = {"result": {"v_bl": 129.6, "v_below": 121.5, "v_above": 137.7, "runs": runs,
+                         "particles": 900, "wall_s": 300.0}, "error": None}
+    cells = [c.strip() for c in report.v50_row(plate, record).strip("|").split("|")]
+    assert cells[3:7] == ["162", "129.6", "-20.0 %", "**no**"]  # 100 (129.6 - 162) / 162
+    misses = report.missed_goals([(plate, record)], study=[])
+    assert len(misses) == 1 and "particles through the plate" in misses[0]
+    failed = {"result": {"runs": runs[:1]}, "error": "neither end perforates"}
+    assert "failed: neither end perforates" in report.v50_row(plate, failed)
+    assert report.missed_goals([(plate, failed)], study=[]) == [
+        f"- `{plate.name}`: no result: neither end perforates"]
+
+
+def test_write_report_with_figures(tmp_path):
+    from solver.config import sph_parameters
+    from solver.validation.execute import build_case
+
+    suite = build_suite(QUICK)
+    named = _by_name(suite)
+    records = {"taylor-4340-L25.4-V208": {"result": _taylor_result(23.6, 11.4, 8.0),
+                                           "error": None}}
+    plate = [e for e in suite if e.series == "v50"][0]
+    records[plate.name] = {"result": {"v_bl": 129.6, "v_below": 121.5, "v_above": 137.7,
+                                      "runs": [{"v0": 81.0, "perforated": False, "v_r": 0.0},
+                                               {"v0": 243.0, "perforated": True,
+                                                "v_r": 180.0}]}, "error": None}
+    pairs = [(e, records.get(e.name)) for e in suite]
+    path = report.write_report(pairs, tmp_path / "docs" / "validation.md", command="cmd",
+                               settings=QUICK, code_key="0123456789abcdef",
+                               sph_parameters=sph_parameters(build_case(suite[0])))
+    text = path.read_text()
+    assert "2 of 35 experiments done" in text
+    assert named["taylor-4340-L25.4-V208"].command in text
+    assert "## Goals missed, and why" in text and "+5.0 % (goal 3 %)" in text
+    assert "-20.0 % (goal 15 %)" in text
+    assert "## Not run yet" in text and "`taylor-4340-L12.7-V282`" in text
+    figs = tmp_path / "docs" / "figures" / "validation"
+    for name in ("taylor_4340_lf_over_l0.png", "taylor_4340_L25.4_profiles.png",
+                 "taylor_spacing_study.png", "v50_residual_velocity.png"):
+        assert (figs / name).stat().st_size > 1000, name
+        assert f"(figures/validation/{name})" in text
