@@ -115,6 +115,7 @@ def figure_spacing_study(points):
     Left, the profiles over the measurement; right, the differences against the spacing.
     """
     from solver.validation.scoring import taylor_comparisons
+    from solver.validation.suite import GOALS_PCT
 
     plt = _pyplot()
     fig, (ax0, ax1) = plt.subplots(1, 2, figsize=(WIDTH_IN, 3.8))
@@ -132,9 +133,10 @@ def figure_spacing_study(points):
             diffs = [next(c for c in taylor_comparisons(e, r) if c.quantity == q).diff_pct
                      for e, r in done]
             ax1.plot(dx, diffs, marker, label=f"{q.upper()} difference (%)")
-        ax1.axhspan(-3, 3, color="C0", alpha=0.1, label="L_f goal +-3 %")
-        ax1.axhline(6, color="C1", ls=":", lw=0.8, label="D_m goal +-6 %")
-        ax1.axhline(-6, color="C1", ls=":", lw=0.8)
+        lf, dm = GOALS_PCT["lf"], GOALS_PCT["dm"]
+        ax1.axhspan(-lf, lf, color="C0", alpha=0.1, label=f"L_f goal +-{lf:g} %")
+        ax1.axhline(dm, color="C1", ls=":", lw=0.8, label=f"D_m goal +-{dm:g} %")
+        ax1.axhline(-dm, color="C1", ls=":", lw=0.8)
         ax1.invert_xaxis()
         ax1.set_title(done[0][0].name.rsplit("-d", 1)[0], fontsize=8)
     ax1.axhline(0, color="k", lw=0.6)
@@ -161,7 +163,8 @@ def figure_residual_velocity(items):
     for ax, (e, r) in zip(axes.flat, items, strict=False):
         v50 = e.measured["v50"]
         goal = GOALS_PCT["v50"] / 100.0
-        ax.axvspan((1 - goal) * v50, (1 + goal) * v50, color="0.85", label="V50 +-15 %")
+        ax.axvspan((1 - goal) * v50, (1 + goal) * v50, color="0.85",
+                   label=f"V50 +-{GOALS_PCT['v50']:g} %")
         ax.axvline(v50, color="k", lw=1.0, label=f"V50 measured {v50:g}")
         runs = (r or {}).get("runs") or []
         for perforated, style, text in ((True, "o", "perforated"), (False, "x", "not")):
