@@ -167,7 +167,8 @@ def figure_residual_velocity(items):
                    label=f"V50 +-{GOALS_PCT['v50']:g} %")
         ax.axvline(v50, color="k", lw=1.0, label=f"V50 measured {v50:g}")
         runs = (r or {}).get("runs") or []
-        for perforated, style, text in ((True, "o", "perforated"), (False, "x", "not")):
+        for perforated, style, text in ((True, "o", "perforated"),
+                                        (False, "x", "not perforated")):
             pts = [(x["v0"], x["v_r"]) for x in runs if bool(x["perforated"]) == perforated
                    and x.get("v_r") is not None]
             if pts:
