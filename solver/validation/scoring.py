@@ -173,13 +173,15 @@ def miss_reason(experiment: Experiment, comparison: Comparison, result: dict | N
                      "mm and no spacing study of the plates: not shown converged; the FSP's "
                      "chisel nose is modelled flat")
     phrase = _sign_phrase(comparison)
+    if comparison.quantity == "lf":
+        l0 = experiment.measured["l0_mm"]
+        ours, theirs = l0 - comparison.computed, l0 - comparison.measured
+        phrase += (f" (shortening L0 - L_f {ours:.2f} mm against {theirs:.2f} mm, "
+                   f"{_pct_text(percent_difference(ours, theirs))})")
     if phrase:
         parts.insert(0, phrase)
     return "; ".join(parts) + "."
 
 
-def status_of(record: dict | None) -> str:
-    """``done``, ``failed`` (with an error) or ``not run`` (no current record)."""
-    if record is None:
-        return "not run"
-    return "failed" if record.get("error") else "done"
+def _pct_text(value: float) -> str:
+    return "-" if not math.isfinite(value) else f"{value:+.0f} %"

@@ -59,6 +59,8 @@ def test_taylor_row_difference_and_missed_goal():
     misses = report.missed_goals([(e, record)], study=[])
     assert len(misses) == 1 and "L_f +5.0 % (goal 3 %)" in misses[0]
     assert "shortens less than in the experiment" in misses[0]
+    # shortening 25.4 - 23.6 = 1.80 mm against 25.4 - 22.479 = 2.92 mm: 100 (1.8/2.921 - 1)
+    assert "1.80 mm against 2.92 mm, -38 %" in misses[0]
     # within the goal: nothing listed
     ok = {"result": _taylor_result(lf=22.6, dm=11.4, w=8.0), "error": None}
     assert report.missed_goals([(e, ok)], study=[]) == []
