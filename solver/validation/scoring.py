@@ -25,6 +25,11 @@ from dataclasses import dataclass
 
 from solver.validation.suite import GOALS_PCT, Experiment
 
+#: a footprint whose outermost particle lies beyond this many rod diameters is no mushroom but
+#: particles spread along the anvil: the largest footprint of the shipped shots is 2.18 D0
+#: (Wilkins & Guinan, 6061-T6 at 373 m/s: Dm 16.6 mm, D0 7.62 mm)
+SPREAD_FOOTPRINT_D0 = 3.0
+
 
 def percent_difference(computed, measured) -> float:
     """``100 (computed - measured) / measured``; NaN if either is missing or measured is 0."""
@@ -147,6 +152,17 @@ def _sign_phrase(comparison: Comparison) -> str:
     return ""
 
 
+def spread_footprint(experiment: Experiment, result: dict | None) -> str:
+    """A sentence if the rod's foot has spread along the anvil (:data:`SPREAD_FOOTPRINT_D0`)."""
+    d_max = _num((result or {}).get("mushroom_diameter_max_mm"))
+    d0 = experiment.measured.get("d0_mm", math.nan)
+    if not (math.isfinite(d_max) and d_max > SPREAD_FOOTPRINT_D0 * d0):
+        return ""
+    return (f"the rod's foot came apart: particles of the layer on the anvil lie up to "
+            f"{0.5 * d_max:.0f} mm from the axis ({d_max / d0:.1f} D0), spread along the "
+            "frictionless wall, no mushroom (see docs/validation_plan.md: failed material)")
+
+
 def miss_reason(experiment: Experiment, comparison: Comparison, result: dict | None,
                 study: list[tuple[Experiment, dict | None]] | None = None) -> str:
     """Why a comparison misses its goal, from what the data show (one or more sentences)."""
@@ -154,6 +170,9 @@ def miss_reason(experiment: Experiment, comparison: Comparison, result: dict | N
     result = result or {}
     if result.get("status") == "unfinished":
         parts.append("the run reached its end-time cap before the rod came to rest")
+    spread = spread_footprint(experiment, result)
+    if spread:
+        parts.append(spread)
     res = resolution_pct(experiment, comparison)
     if math.isfinite(res) and abs(comparison.diff_pct) <= comparison.goal_pct + res:
         parts.append(f"the miss lies within what the spacing resolves (+-{res:.1f} % at "

@@ -81,6 +81,15 @@ def test_miss_reason_says_when_the_spacing_cannot_decide_and_what_the_study_show
     assert "end-time cap" in why_lf and "+4.5 %" in why_lf and "not converged" in why_lf
 
 
+def test_miss_reason_names_a_foot_spread_along_the_wall():
+    e = build_suite(QUICK)[0]  # D0 7.62 mm
+    c = scoring.Comparison("dm", "D_m (mm)", 40.0, 11.1, 6.0)
+    spread = {"mushroom_diameter_max_mm": 3.1 * 7.62}
+    assert "foot came apart" in scoring.miss_reason(e, c, spread)
+    assert "3.1 D0" in scoring.miss_reason(e, c, spread)
+    assert "foot came apart" not in scoring.miss_reason(e, c, {"mushroom_diameter_max_mm": 22.0})
+
+
 def test_v50_row_and_failed_search(tmp_path):
     plate = [e for e in build_suite(QUICK) if e.series == "v50"][0]
     runs = [{"v0": 81.0, "perforated": False, "v_r": 0.0, "status": "stopped"},
