@@ -78,23 +78,57 @@ V50_HEADER = ("| experiment | plate (mm) | dx (mm) | V50 measured (m/s) | V_bl c
 
 
 def v50_row(experiment: Experiment, record: dict | None) -> str:
-    """One Markdown table row of a plate's ballistic-limit search."""
+    """One Markdown table row of a plate's ballistic-limit search.
+
+    A search that stopped on an error shows the bracket of its finished runs
+    (:func:`~solver.validation.scoring.finished_bracket`), its midpoint marked ``(partial)`` and
+    the goal decided only if the whole bracket lies inside or outside it.
+    """
     e = experiment
     result = (record or {}).get("result") or {}
     cells = [f"`{e.name}`", f"{e.measured['thickness_mm']:g}", _f(e.spacing_mm, "g"),
              f"{e.measured['v50']:g}"]
-    if record is None or record.get("error"):
-        why = "not run" if record is None else f"failed: {record['error']}"
-        runs = len(result.get("runs") or [])
-        return "| " + " | ".join(cells + [why, "", "", "", str(runs) if runs else "",
-                                          str(result.get("particles") or ""),
-                                          _wall(result)]) + " |"
+    runs = result.get("runs") or []
+    tail = [str(len(runs)) if runs else "", str(result.get("particles") or ""), _wall(result)]
+    if record is None:
+        return "| " + " | ".join(cells + ["not run", "", "", ""] + tail) + " |"
+    if record.get("error"):
+        bracket = scoring.finished_bracket(runs)
+        if bracket is None:
+            return "| " + " | ".join(cells + [f"failed: {record['error']}", "", "", ""]
+                                     + tail) + " |"
+        mid = 0.5 * (bracket[0] + bracket[1])
+        met = scoring.bracket_meets(bracket, e.measured["v50"], GOALS_PCT["v50"])
+        cells += [f"{mid:.1f} (partial)",
+                  _pct(scoring.percent_difference(mid, e.measured["v50"])),
+                  _met(met) if met is not None else "undecided",
+                  f"{bracket[0]:.1f} - {bracket[1]:.1f}"]
+        return "| " + " | ".join(cells + tail) + " |"
     c = scoring.v50_comparison(e, result)
     bracket = f"{_f(result.get('v_below'), '.1f')} - {_f(result.get('v_above'), '.1f')}"
-    cells += [_f(c.computed, ".1f"), _pct(c.diff_pct), _met(c.meets), bracket,
-              str(len(result.get("runs") or [])), str(result.get("particles", "-")),
-              _wall(result)]
-    return "| " + " | ".join(cells) + " |"
+    cells += [_f(c.computed, ".1f"), _pct(c.diff_pct), _met(c.meets), bracket]
+    return "| " + " | ".join(cells + tail) + " |"
+
+
+def partial_search_item(experiment: Experiment, record: dict) -> str:
+    """The missed-goals item of a search that stopped on an error."""
+    e, runs = experiment, (record.get("result") or {}).get("runs") or []
+    bracket = scoring.finished_bracket(runs)
+    if bracket is None:
+        return f"- `{e.name}`: no result: {record['error']}"
+    v50, goal = e.measured["v50"], GOALS_PCT["v50"]
+    lo, hi = (scoring.percent_difference(v, v50) for v in bracket)
+    met = scoring.bracket_meets(bracket, v50, goal)
+    verdict = {True: "within the goal", False: "misses the goal",
+               None: "undecided against the goal"}[met]
+    text = (f"- `{e.name}` V50: the search stopped ({record['error']}); its finished runs "
+            f"bracket the limit at {bracket[0]:.1f} - {bracket[1]:.1f} m/s ({_pct(lo)} to "
+            f"{_pct(hi)}, goal {goal:g} %): {verdict}")
+    if met is False:
+        mid = 0.5 * (bracket[0] + bracket[1])
+        c = scoring.Comparison("v50", "V50 (m/s)", mid, v50, goal)
+        text += f"; {scoring.miss_reason(e, c, {})}"
+    return text + ("" if text.endswith(".") else ".")
 
 
 def commands_list(pairs) -> str:
@@ -110,7 +144,8 @@ def missed_goals(pairs, study) -> list[str]:
             continue
         result = record.get("result") or {}
         if record.get("error"):
-            items.append(f"- `{e.name}`: no result: {record['error']}")
+            items.append(partial_search_item(e, record) if e.kind == "ballistic-limit"
+                         else f"- `{e.name}`: no result: {record['error']}")
             continue
         for c in scoring.comparisons(e, result):
             if c.meets is False:

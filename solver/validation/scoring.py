@@ -101,6 +101,31 @@ def v50_comparison(experiment: Experiment, result: dict | None) -> Comparison:
                       _num(experiment.measured["v50"]), GOALS_PCT["v50"])
 
 
+def finished_bracket(runs) -> tuple[float, float] | None:
+    """The bracket (m/s) of a search's finished runs; None without one of each outcome.
+
+    The slowest run that perforated, and the fastest below it that did not.
+    """
+    above = [r["v0"] for r in runs if r.get("perforated")]
+    if not above:
+        return None
+    below = [r["v0"] for r in runs if not r.get("perforated") and r["v0"] < min(above)]
+    return (max(below), min(above)) if below else None
+
+
+def bracket_meets(bracket: tuple[float, float], measured: float, goal_pct: float) -> bool | None:
+    """Whether a bracket of the limit lies within the goal of ``measured``.
+
+    True: wholly within ``goal_pct``; False: wholly outside; None: across the goal's edge.
+    """
+    lo, hi = (percent_difference(v, measured) for v in bracket)
+    if abs(lo) <= goal_pct and abs(hi) <= goal_pct:
+        return True
+    if hi < -goal_pct or lo > goal_pct:
+        return False
+    return None
+
+
 def comparisons(experiment: Experiment, result: dict | None) -> list[Comparison]:
     """Every comparison of an experiment."""
     if experiment.kind == "taylor":

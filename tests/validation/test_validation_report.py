@@ -100,6 +100,17 @@ def test_v50_row_and_failed_search(tmp_path):
     assert cells[3:7] == ["162", "129.6", "-20.0 %", "**no**"]  # 100 (129.6 - 162) / 162
     misses = report.missed_goals([(plate, record)], study=[])
     assert len(misses) == 1 and "particles through the plate" in misses[0]
+    # a search stopped by an unfinished run: the bracket of its finished runs, 101.25-111.375
+    # m/s = -37.5 % to -31.3 % of 162: wholly outside the 15 % goal
+    stopped = {"result": {"runs": [*runs, {"v0": 101.25, "perforated": False, "v_r": -2.0},
+                                   {"v0": 111.375, "perforated": True, "v_r": 38.0}]},
+               "error": "run v0-106.312.h5: status 'unfinished'"}
+    cells = [c.strip() for c in report.v50_row(plate, stopped).strip("|").split("|")]
+    assert cells[4:8] == ["106.3 (partial)", "-34.4 %", "**no**", "101.2 - 111.4"]
+    item = report.missed_goals([(plate, stopped)], study=[])[0]
+    assert "-37.5 % to -31.2 %" in item and "misses the goal" in item
+    assert scoring.bracket_meets((150.0, 170.0), 162.0, 15.0) is True
+    assert scoring.bracket_meets((130.0, 150.0), 162.0, 15.0) is None  # across -15 %
     failed = {"result": {"runs": runs[:1]}, "error": "neither end perforates"}
     assert "failed: neither end perforates" in report.v50_row(plate, failed)
     assert report.missed_goals([(plate, failed)], study=[]) == [
