@@ -11,7 +11,7 @@ Examples
 --------
 >>> import tempfile
 >>> out = tempfile.mkdtemp()
->>> store(out, "demo", "abc", {"final_length_mm": 22.5})
+>>> path = store(out, "demo", "abc", {"final_length_mm": 22.5})
 >>> load(out, "demo", "abc")["result"]
 {'final_length_mm': 22.5}
 >>> load(out, "demo", "another key") is None
