@@ -5,6 +5,7 @@
     python -m solver validate                      # everything; writes docs/validation.md
     python -m solver validate --only 'taylor-4340-*'
     python -m solver validate --quick --out /tmp/v --report /tmp/v/validation.md
+    python -m solver validate --report-only        # the report from the cache, nothing run
 
 Runs every experiment of :func:`solver.validation.suite.build_suite` (Taylor shots of 4340
 and 6061-T6, a spacing study, plate V50s) with one set of numerical parameters, each through
@@ -46,6 +47,8 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
                    help="run only these experiments (names or shell patterns; the report "
                         "still covers the suite)")
     p.add_argument("--list", action="store_true", help="list the experiments and exit")
+    p.add_argument("--report-only", action="store_true",
+                   help="run nothing: write the report from the results in the cache")
     p.set_defaults(command="validate")
     return p
 
@@ -65,6 +68,6 @@ def run(args) -> int:
     out = args.out or DEFAULT_OUT[settings.name]
     report = args.report or DEFAULT_REPORT[settings.name]
     argv = sys.argv[1:] if sys.argv[1:2] == ["validate"] else ["validate"]
-    run_suite(suite, chosen, out, report, settings=settings,
+    run_suite(suite, [] if args.report_only else chosen, out, report, settings=settings,
               command=shlex.join(["python", "-m", "solver", *argv]))
     return 0

@@ -118,3 +118,9 @@ def test_quick_taylor_experiment_end_to_end(tmp_path, capsys):
     assert main(argv) == 0
     assert "skipped" in capsys.readouterr().err
     assert (out / "taylor-4340-L25.4-V208.json").stat().st_mtime_ns == mtime
+    # the report alone, from the cache: nothing runs, not even what is missing
+    report.unlink()
+    assert main(["validate", "--quick", "--out", str(out), "--report", str(report),
+                 "--report-only"]) == 0
+    assert "running" not in capsys.readouterr().err
+    assert f"| {result['final_length_mm']:.2f} | {diff:+.1f} % |" in report.read_text()
