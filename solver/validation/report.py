@@ -18,7 +18,13 @@ import os
 from pathlib import Path
 
 from solver.validation import figures, scoring
-from solver.validation.suite import GOALS_PCT, TAYLOR_SERIES, Experiment, study_points
+from solver.validation.suite import (
+    GOALS_PCT,
+    STUDY_SHOT,
+    TAYLOR_SERIES,
+    Experiment,
+    study_points,
+)
 
 #: the figures' folder, relative to the report's
 FIGURES_DIR = "figures/validation"
@@ -99,10 +105,12 @@ def v50_row(experiment: Experiment, record: dict | None) -> str:
                                      + tail) + " |"
         mid = 0.5 * (bracket[0] + bracket[1])
         met = scoring.bracket_meets(bracket, e.measured["v50"], GOALS_PCT["v50"])
-        cells += [f"{mid:.1f} (partial)",
-                  _pct(scoring.percent_difference(mid, e.measured["v50"])),
-                  _met(met) if met is not None else "undecided",
-                  f"{bracket[0]:.1f} - {bracket[1]:.1f}"]
+        if met is None:  # a midpoint of a bracket across the goal's edge means nothing
+            cells += ["-", "-", "undecided"]
+        else:
+            cells += [f"{mid:.1f} (partial)",
+                      _pct(scoring.percent_difference(mid, e.measured["v50"])), _met(met)]
+        cells.append(f"{bracket[0]:.1f} - {bracket[1]:.1f}")
         return "| " + " | ".join(cells + tail) + " |"
     c = scoring.v50_comparison(e, result)
     bracket = f"{_f(result.get('v_below'), '.1f')} - {_f(result.get('v_above'), '.1f')}"
@@ -149,7 +157,8 @@ def missed_goals(pairs, study) -> list[str]:
             continue
         for c in scoring.comparisons(e, result):
             if c.meets is False:
-                why = scoring.miss_reason(e, c, result, study if e.kind == "taylor" else None)
+                same = e.kind == "taylor" and e.series == STUDY_SHOT[0]
+                why = scoring.miss_reason(e, c, result, study if same else None)
                 items.append(f"- `{e.name}` {c.label.split(' ')[0]} {_pct(c.diff_pct)} "
                              f"(goal {c.goal_pct:g} %): {why}")
     return items

@@ -109,6 +109,9 @@ def test_v50_row_and_failed_search(tmp_path):
     assert cells[4:8] == ["106.3 (partial)", "-34.4 %", "**no**", "101.2 - 111.4"]
     item = report.missed_goals([(plate, stopped)], study=[])[0]
     assert "-37.5 % to -31.2 %" in item and "misses the goal" in item
+    wide = {"result": {"runs": runs}, "error": "run v0-162.h5: status 'unfinished'"}
+    cells = [c.strip() for c in report.v50_row(plate, wide).strip("|").split("|")]
+    assert cells[4:8] == ["-", "-", "undecided", "81.0 - 243.0"]  # -50 % to +50 %
     assert scoring.bracket_meets((150.0, 170.0), 162.0, 15.0) is True
     assert scoring.bracket_meets((130.0, 150.0), 162.0, 15.0) is None  # across -15 %
     failed = {"result": {"runs": runs[:1]}, "error": "neither end perforates"}
