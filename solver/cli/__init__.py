@@ -26,6 +26,7 @@ COMMANDS = {
     "taylor": "solver.cli.taylor",
     "ballistic-limit": "solver.cli.ballistic",
     "calibrate-cone": "solver.cli.calibrate_cone",
+    "validate": "solver.cli.validate",
 }
 
 
