@@ -8,7 +8,9 @@ paper's table 3 (peak von Mises stress against the critical-zone element size)::
         --plate-mm 40 --quarter --out runs/convergence/
 
 The cases run as in ``sweep`` (resumable, one process each); the table is also written to
-``OUT/convergence.csv``. Spacings at which a layer would hold fewer than 3 particles are refused
+``OUT/convergence.csv``, and the resolution uncertainty it implies to
+``OUT/resolution_uncertainty.csv`` (the error bars of the explorer's SPH points, when copied to
+``docs/data/``). Spacings at which a layer would hold fewer than 3 particles are refused
 before anything runs (exit code 2).
 """
 
@@ -27,6 +29,10 @@ from solver.cli.sweep import add_case_arguments, execute
 TABLE_NAME = "convergence.csv"
 #: the runs' summary in the output directory (the sweep format)
 RUNS_NAME = "runs.csv"
+#: the resolution-uncertainty table in the output directory (explorer.sph_points reads it)
+UNCERTAINTY_NAME = "resolution_uncertainty.csv"
+#: the quantities whose resolution uncertainty the study gives (columns of the runs' summary)
+UNCERTAIN_QUANTITIES = ("v_r", "e_abs_j", "cone_radius_mm")
 #: convergence table columns (name, unit)
 COLUMNS = (
     ("h1_mm", "ceramic thickness (mm)"),
@@ -119,6 +125,48 @@ def read_table(path: str | Path) -> list[dict]:
     return rows
 
 
+def uncertainty_table(rows: list[dict]) -> list[dict]:
+    """Half-widths |Q(dx) - Q(finest)| of each quantity at each coarser spacing of the study.
+
+    ``rows`` are the runs' summary rows (the sweep format); only runs with a finite value count,
+    and the finest such spacing is the reference (it gets no row: its own error is unknown).
+    """
+    out = []
+    for quantity in UNCERTAIN_QUANTITIES:
+        done = [r for r in rows if _finite(r.get(quantity))]
+        if len(done) < 2:
+            continue
+        finest = min(done, key=lambda r: float(r["spacing_mm"]))
+        ref = float(finest[quantity])
+        for r in sorted(done, key=lambda r: -float(r["spacing_mm"])):
+            if r is finest:
+                continue
+            out.append({
+                "quantity": quantity,
+                "spacing_mm": float(r["spacing_mm"]),
+                "half_width": abs(float(r[quantity]) - ref),
+                "source": (f"|Q - Q({float(finest['spacing_mm']):g} mm)| of the resolution study "
+                           f"h1/h2 {float(r['h1_mm']):g}/{float(r['h2_mm']):g} mm at "
+                           f"{float(r['v0']):g} m/s (python -m solver convergence)"),
+            })
+    return out
+
+
+def _finite(value) -> bool:
+    try:
+        return math.isfinite(float(value))
+    except (TypeError, ValueError):
+        return False
+
+
+def write_uncertainty(path: str | Path, table: list[dict]) -> None:
+    """Write :func:`uncertainty_table` as CSV (quantity, spacing_mm, half_width, source)."""
+    with open(path, "w", newline="") as fh:
+        w = csv.DictWriter(fh, fieldnames=["quantity", "spacing_mm", "half_width", "source"])
+        w.writeheader()
+        w.writerows(table)
+
+
 def format_table(table: list[dict]) -> str:
     """The convergence table as aligned text, with the paper's table 3 below it."""
     from solver.paper import paper_table
@@ -156,6 +204,8 @@ def run(args) -> int:
     table = convergence_table(result.rows)
     path = Path(args.out) / TABLE_NAME
     write_table(path, table)
+    uncertainty = Path(args.out) / UNCERTAINTY_NAME
+    write_uncertainty(uncertainty, uncertainty_table(result.rows))
     print(format_table(table))
-    print(f"written: {path}")
+    print(f"written: {path}, {uncertainty}")
     return 1 if any(r["status"] == sweep.FAILED for r in result.rows) else 0

@@ -262,3 +262,28 @@ def test_cli_sweep_under_mpirun(tmp_path):
     assert row["ranks"] == 2 and row["status"] != "failed" and row["particles"] > 0
     manifest = json.loads((out / "sweep.json").read_text())
     assert manifest["invocations"][0]["ranks"] == 2
+
+
+def test_resolution_uncertainty_is_the_distance_to_the_finest_spacing(tmp_path):
+    # three spacings of one case (values as a study would give them); an unfinished run at the
+    # finest spacing has no V_r, so its V_r reference is the next spacing's
+    from explorer import sph_points
+    from solver.cli.convergence import uncertainty_table, write_uncertainty
+
+    def row(dx, v_r, e, a):
+        return {"h1_mm": 3.0, "h2_mm": 7.0, "v0": 675.0, "spacing_mm": dx, "v_r": v_r,
+                "e_abs_j": e, "cone_radius_mm": a}
+
+    rows = [row(1.0, 308.0, 2690.0, 11.1), row(0.75, 277.0, 2825.0, 11.7),
+            row(0.5, math.nan, 2760.0, 11.5)]
+    table = uncertainty_table(rows)
+    got = {(t["quantity"], t["spacing_mm"]): t["half_width"] for t in table}
+    assert got[("v_r", 1.0)] == pytest.approx(31.0)       # |308 - 277|: 0.75 mm is the finest
+    assert ("v_r", 0.75) not in got and ("v_r", 0.5) not in got
+    assert got[("e_abs_j", 1.0)] == pytest.approx(70.0)   # |2690 - 2760|
+    assert got[("e_abs_j", 0.75)] == pytest.approx(65.0)
+    assert got[("cone_radius_mm", 0.75)] == pytest.approx(0.2)
+    path = tmp_path / "resolution_uncertainty.csv"
+    write_uncertainty(path, table)
+    read, note = sph_points.read_uncertainty(path)  # the explorer's error bars read it back
+    assert sph_points.half_width(read, "v_r", 1.0) == pytest.approx(31.0)
