@@ -15,7 +15,7 @@ MAX_NOTEBOOK_BYTES = 1_500_000
 
 
 def test_every_notebook_has_a_source():
-    assert len(SOURCES) >= 4
+    assert len(SOURCES) >= 5
     assert sorted(p.stem for p in NOTEBOOKS.glob("*.ipynb")) == [p.stem for p in SOURCES]
 
 
