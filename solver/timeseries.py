@@ -1,7 +1,11 @@
 """The global time series of a run: one row of diagnostics per step, the same on every rank.
 
 Each row: ``step``, ``time``, ``dt``, ``v_proj`` (mass-weighted axial projectile speed, m/s,
-positive in -z), ``z_nose``, ``z_tail`` (m), the energies ``e_kinetic``, ``e_internal``,
+positive in -z), ``z_nose``, ``z_tail`` (m), all three of the projectile's main body: its
+particles that are not fully failed (all of them once none is left). Fully failed particles
+that the crack rule has set free are debris: a few of them thrown back from the crater would
+otherwise hold the tail quantile above the back face of a perforated plate and pull the mean
+speed off the residual fragment's, which is what a flash X-ray measures; the energies ``e_kinetic``, ``e_internal``,
 ``e_plastic_work``, ``e_av_work``, ``e_contact_work``, ``e_contact_spring``, ``e_total`` (J,
 modelled part) and ``vm_max_backing`` (Pa, the largest von Mises stress of the backing, the
 target's last layer). Sums and maxima over the ranks go through the
@@ -53,7 +57,7 @@ class GlobalTracker:
     def row(self, solver, p, dt: float) -> dict:
         """Record (and return) the row of the current state (collective)."""
         domain = solver.domain
-        proj = p.body == PROJECTILE
+        proj = main_body(p, domain)
         backing = p.mat == self.backing_slot
         sums = domain.global_sum(np.array([np.sum(p.m[proj] * p.v[proj, 2]), np.sum(p.m[proj])]))
         vm_local = float(results.von_mises(p.S[backing]).max()) if backing.any() else 0.0
@@ -78,3 +82,16 @@ class GlobalTracker:
     def array(self, name: str) -> np.ndarray:
         """One recorded column as a float array."""
         return np.asarray(self.columns[name], dtype=float)
+
+
+def main_body(p, domain) -> np.ndarray:
+    """Mask of the projectile's main body: its particles not fully failed (damage < 1).
+
+    All projectile particles when no such particle is left on any process (the decision is the
+    same on every rank, so the row's reductions stay collective).
+    """
+    proj = p.body == PROJECTILE
+    intact = proj & (p.damage < 1.0)
+    if domain.global_sum(np.array([float(np.count_nonzero(intact))]))[0] > 0:
+        return intact
+    return proj
