@@ -57,9 +57,15 @@ class GlobalTracker:
     def row(self, solver, p, dt: float) -> dict:
         """Record (and return) the row of the current state (collective)."""
         domain = solver.domain
-        proj = main_body(p, domain)
+        every = p.body == PROJECTILE
+        intact = every & (p.damage < 1.0)
+        # one reduction for both candidates: the intact part, or all once none is left
+        sums = domain.global_sum(np.array([np.sum(p.m[m] * p.v[m, 2]) for m in (intact, every)]
+                                          + [np.sum(p.m[m]) for m in (intact, every)]))
+        use_intact = sums[2] > 0.0
+        proj = intact if use_intact else every
+        sums = sums[[0, 2]] if use_intact else sums[[1, 3]]
         backing = p.mat == self.backing_slot
-        sums = domain.global_sum(np.array([np.sum(p.m[proj] * p.v[proj, 2]), np.sum(p.m[proj])]))
         vm_local = float(results.von_mises(p.S[backing]).max()) if backing.any() else 0.0
         vm = domain.global_max(vm_local)
         nose, tail = results.nose_and_tail(domain.allgather(p.x[proj, 2]), self.half_plane)
@@ -83,15 +89,3 @@ class GlobalTracker:
         """One recorded column as a float array."""
         return np.asarray(self.columns[name], dtype=float)
 
-
-def main_body(p, domain) -> np.ndarray:
-    """Mask of the projectile's main body: its particles not fully failed (damage < 1).
-
-    All projectile particles when no such particle is left on any process (the decision is the
-    same on every rank, so the row's reductions stay collective).
-    """
-    proj = p.body == PROJECTILE
-    intact = proj & (p.damage < 1.0)
-    if domain.global_sum(np.array([float(np.count_nonzero(intact))]))[0] > 0:
-        return intact
-    return proj

@@ -133,7 +133,7 @@ def uncertainty_table(rows: list[dict]) -> list[dict]:
     """
     out = []
     for quantity in UNCERTAIN_QUANTITIES:
-        done = [r for r in rows if _finite(r.get(quantity))]
+        done = [r for r in rows if math.isfinite(r.get(quantity, math.nan))]
         if len(done) < 2:
             continue
         finest = min(done, key=lambda r: float(r["spacing_mm"]))
@@ -150,13 +150,6 @@ def uncertainty_table(rows: list[dict]) -> list[dict]:
                            f"{float(r['v0']):g} m/s (python -m solver convergence)"),
             })
     return out
-
-
-def _finite(value) -> bool:
-    try:
-        return math.isfinite(float(value))
-    except (TypeError, ValueError):
-        return False
 
 
 def write_uncertainty(path: str | Path, table: list[dict]) -> None:
