@@ -2,22 +2,22 @@
 
 Each row: ``step``, ``time``, ``dt``, ``v_proj`` (mass-weighted axial projectile speed, m/s,
 positive in -z), ``z_nose``, ``z_tail`` (m), all three of the projectile's main body: its
-particles that are not fully failed (all of them once none is left). Fully failed particles
-that the crack rule has set free are debris: a few of them thrown back from the crater would
-otherwise hold the tail quantile above the back face of a perforated plate and pull the mean
-speed off the residual fragment's, which is what a flash X-ray measures; the energies ``e_kinetic``, ``e_internal``,
-``e_plastic_work``, ``e_av_work``, ``e_contact_work``, ``e_contact_spring``, ``e_total`` (J,
-modelled part) and ``vm_max_backing`` (Pa, the largest von Mises stress of the backing, the
-target's last layer). Sums and maxima over the ranks go through the
+largest fragment by mass (:mod:`solver.fragments`). Pieces that the crack rule has set free are
+not part of it: a few particles thrown back from the crater, or left behind at the entry face,
+would otherwise hold the tail quantile above the back face of a perforated plate and pull the
+mean speed off the residual fragment's, which is what a flash X-ray measures; the energies
+``e_kinetic``, ``e_internal``, ``e_plastic_work``, ``e_av_work``, ``e_contact_work``,
+``e_contact_spring``, ``e_total`` (J, modelled part) and ``vm_max_backing`` (Pa, the largest von
+Mises stress of the backing, the target's last layer). Sums and maxima over the ranks go through the
 solver's domain (:mod:`solver.sph.domain`: nothing to reduce on one process); the projectile's
-z values are gathered for the tail quantile.
+positions, masses and momenta are gathered (every rank finds the same fragment).
 """
 
 from __future__ import annotations
 
 import numpy as np
 
-from solver import results
+from solver import fragments, results
 from solver.geometry import MAT_BACKING, PROJECTILE
 
 
@@ -39,6 +39,8 @@ class GlobalTracker:
     def __init__(self, half_plane: float, columns: dict | None = None,
                  backing_slot: int = MAT_BACKING):
         self.half_plane = half_plane
+        # the link of the fragment search: 1.5 of the projectile's plane spacings
+        self.link = fragments.LINK_SPACINGS * 2.0 * half_plane
         self.backing_slot = int(backing_slot)
         self.columns: dict[str, list[float]] = {k: list(v) for k, v in (columns or {}).items()}
         vm = self.columns.get("vm_max_backing", [])
@@ -57,25 +59,21 @@ class GlobalTracker:
     def row(self, solver, p, dt: float) -> dict:
         """Record (and return) the row of the current state (collective)."""
         domain = solver.domain
-        every = p.body == PROJECTILE
-        intact = every & (p.damage < 1.0)
-        # one reduction for both candidates: the intact part, or all once none is left
-        sums = domain.global_sum(np.array([np.sum(p.m[m] * p.v[m, 2]) for m in (intact, every)]
-                                          + [np.sum(p.m[m]) for m in (intact, every)]))
-        use_intact = sums[2] > 0.0
-        proj = intact if use_intact else every
-        sums = sums[[0, 2]] if use_intact else sums[[1, 3]]
+        proj = p.body == PROJECTILE
+        rows = np.column_stack([p.x[proj], p.m[proj], p.m[proj] * p.v[proj, 2]])
+        rows = domain.allgather(rows.ravel()).reshape(-1, 5)
+        main = rows[fragments.largest_fragment(rows[:, :3], rows[:, 3], self.link)]
         backing = p.mat == self.backing_slot
         vm_local = float(results.von_mises(p.S[backing]).max()) if backing.any() else 0.0
         vm = domain.global_max(vm_local)
-        nose, tail = results.nose_and_tail(domain.allgather(p.x[proj, 2]), self.half_plane)
+        nose, tail = results.nose_and_tail(main[:, 2], self.half_plane)
         energy = solver.energy_budget(p)
         self.peak_vm_backing = max(self.peak_vm_backing, vm)
         row = {
             "step": int(solver.steps),
             "time": float(solver.time),
             "dt": float(dt),
-            "v_proj": float(-sums[0] / sums[1]),
+            "v_proj": float(-main[:, 4].sum() / main[:, 3].sum()),
             "z_nose": nose,
             "z_tail": tail,
             **{f"e_{k}": float(val) for k, val in energy.items()},

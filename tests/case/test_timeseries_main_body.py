@@ -50,3 +50,19 @@ def test_a_wholly_failed_projectile_is_still_tracked():
     p.damage[:] = 1.0
     row = GlobalTracker(half_plane=0.5e-3).row(_Solver(), p, 1e-8)
     assert row["v_proj"] == pytest.approx(376.0)
+
+
+def test_intact_particles_left_at_the_entry_face_are_not_the_main_body():
+    # as in the 6/4 mm, 800 m/s sweep run: a few particles of the rod's tail, not fully failed,
+    # stay stuck in the crater at z = +1 mm while the rod has left the plate's back face; a
+    # damage-based choice would keep them (and its tail quantile would sit above the front
+    # face), the largest fragment does not
+    p, top = _projectile_with_debris(4)
+    p.damage[top] = 0.5
+    p.v[top, 2] = 0.0
+    p.x[top, 2] = 1e-3 + 1.6e-3 * np.arange(4)  # 1.6 mm apart: four pieces of their own
+    row = GlobalTracker(half_plane=0.5e-3).row(_Solver(), p, 1e-8)
+    assert row["v_proj"] == pytest.approx(376.0)
+    assert row["z_tail"] < -20e-3
+    intact_tail = np.quantile(p.x[p.damage < 1.0, 2], 0.99)
+    assert intact_tail > 0.0  # what the damage-based choice reported
