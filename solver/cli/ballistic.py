@@ -18,8 +18,11 @@ The summary (text, or one JSON object with ``--json``): ``v_bl`` (the final brac
 midpoint), ``v_below``, ``v_above``, ``runs`` (each with ``v0``, ``perforated``, ``v_r``,
 ``status``, ``run``, ``reused``) and ``recht_ipson`` (the Recht-Ipson fit through the
 perforating runs, or null with ``recht_ipson_error``). Each run is logged to stderr as it ends.
-Exit codes: 0 done; 2 bad input, a bracket that does not bracket, an unfinished run (its end
-time too short to classify it) or an unstable one: one ``error:`` line.
+A run still unfinished at the end time (near the limit the projectile can still be moving
+inside the target) is continued from its last snapshot with its end time doubled, up to
+``EXTEND_UP_TO`` times the case's (logged); the run file then records the longer end time.
+Exit codes: 0 done; 2 bad input, a bracket that does not bracket, a run unfinished even then,
+or an unstable one: one ``error:`` line.
 """
 
 from __future__ import annotations
@@ -33,6 +36,9 @@ from solver.cli.run import _jsonable, add_case_flags, case_from_args
 
 #: the result's file in ``--out``
 RESULT_NAME = "ballistic_limit.json"
+#: an unfinished run is continued (its end time doubled each time) up to this many times the
+#: case's end time
+EXTEND_UP_TO = 4.0
 
 
 def add_parser(subparsers):
@@ -92,22 +98,37 @@ def check_folder_case(case, known) -> None:
             stored = case_from_tables(open_run(o.run).metadata()["case"], source=o.run)
         except (KeyError, ValueError, OSError) as exc:
             raise UsageError(f"cannot read the case of {o.run}: {exc}") from None
+        # a run continued past the end time (``EXTEND_UP_TO``) is still of this case
+        stored = _with_end_time(stored, case.run.end_time)
         if stored.to_dict() != _case_at(case, stored.projectile.v0).to_dict():
             raise UsageError(f"{o.run} is a run of another case than this search's; use "
                              "another --out")
 
 
-def run_one(case, path: Path | None, progress: bool) -> dict:
-    """Run one case (into the run file ``path`` if given); returns its summary dict."""
+def _with_end_time(case, end_time: float):
+    return case.replace(run=_replace(case.run, end_time=float(end_time)))
+
+
+def run_one(case, path: Path | None, progress: bool, resume: bool = False) -> dict:
+    """Run one case (into the run file ``path`` if given); returns its summary dict.
+
+    ``resume``: continue ``path`` from its last snapshot to ``case``'s end time (a run of the
+    same case with an earlier end time), instead of starting it again.
+    """
     from solver.run import run_case
 
     if path is None:
         return run_case(case, progress=progress).to_dict()
-    from solver.io import RunFileError, RunWriter
+    from solver.io import RunFileError, RunWriter, open_run
     from solver.materials import get_material, material_as_dict
 
+    state = series = None
     try:
-        writer = RunWriter(path, None, overwrite=True)  # not a finished run: it is run again
+        if resume:
+            series = open_run(path).series()
+            writer, state = RunWriter.resume(path, None)
+        else:
+            writer = RunWriter(path, None, overwrite=True)  # not a finished run: run it again
     except RunFileError as exc:
         raise UsageError(str(exc)) from None
     names = {case.projectile.material, *(layer.material for layer in case.target.stack)}
@@ -115,7 +136,7 @@ def run_one(case, path: Path | None, progress: bool) -> dict:
                           extra={"case_toml": case.to_toml(), "case_name": case.name})
     try:
         summary = run_case(case, on_snapshot=writer.write_snapshot, on_step=writer.append_series,
-                           progress=progress).to_dict()
+                           progress=progress, restart=state, restart_series=series).to_dict()
     except BaseException as exc:
         writer.finish(status="failed", error=f"{type(exc).__name__}: {exc}")
         raise
@@ -163,7 +184,15 @@ def run(args) -> int:
 
     def run_at(v0: float) -> Outcome:
         path = None if folder is None else folder / run_file_name(v0)
-        summary = run_one(_case_at(case, v0), path, progress=not args.quiet)
+        at = _case_at(case, v0)
+        summary = run_one(at, path, progress=not args.quiet)
+        while (summary.get("status") == "unfinished"
+               and 2.0 * at.run.end_time <= EXTEND_UP_TO * case.run.end_time * (1.0 + 1e-9)):
+            longer = _with_end_time(at, 2.0 * at.run.end_time)
+            print(f"V0 = {v0:g} m/s: unfinished at {at.run.end_time * 1e6:g} us, continued to "
+                  f"{longer.run.end_time * 1e6:g} us", file=sys.stderr, flush=True)
+            summary = run_one(longer, path, progress=not args.quiet, resume=path is not None)
+            at = longer
         return Outcome.from_summary(summary, run=str(path or ""))
 
     def log(o: Outcome) -> None:

@@ -16,7 +16,8 @@ run. Outcomes at other speeds are not used (they would change the sequence of sp
 
 Perforated means the projectile left the target's back face (:mod:`solver.results`: status
 ``"perforated"``); ``"stopped"`` (V_r = 0) and ``"rebound"`` (V_r < 0) are not perforated; an
-``"unfinished"`` run cannot be classified and is refused.
+``"unfinished"`` run cannot be classified and is refused (``python -m solver ballistic-limit``
+first continues such a run to a later end time, :data:`solver.cli.ballistic.EXTEND_UP_TO`).
 
 The result also holds the Recht-Ipson curve fitted through the search's runs
 (:func:`solver.fitting.fit_recht_ipson`: the perforating runs carry the curve, the others enter

@@ -57,7 +57,8 @@ FSP_MATERIAL = "Steel4340-JC1985"
 V50_BRACKET = (0.5, 1.5)
 #: a plate run lasts until a perforating projectile with V_r of this fraction of V50 has
 #: cleared the back face: the plate crossed at about V50 / 2, then the projectile's length at
-#: V_r. Runs nearer the limit end unfinished (and the report says so).
+#: V_r. Runs nearer the limit end unfinished at first, and the search continues them
+#: (``solver.cli.ballistic.EXTEND_UP_TO``).
 MIN_RESIDUAL_FRACTION = 0.2
 #: snapshots per plate run (the run files of the search)
 PLATE_SNAPSHOTS = 10
