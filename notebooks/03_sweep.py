@@ -69,7 +69,7 @@ for g in groups:
 
 # %% [markdown]
 # **Reading the numbers.** The tables are recomputed from the CSV, so what
-# they say depends on the committed data: at the smoke sweep's 2 mm spacing the layers hold three
-# particles across and nothing here is converged (see the resolution study,
-# `python -m solver convergence`). The paper's SPH used ABAQUS with a 0.6 mm critical zone; our
-# numbers are compared with it, not tuned to it.
+# they say depends on the committed data: at the sweep's 1 mm spacing the 3/7 mm, 675 m/s V_r is
+# 16 m/s (5 %) from its 0.5 mm value (the resolution study, `docs/data/convergence.csv`, made by
+# `python -m solver convergence`; converged to about 1 % from 0.6 mm). The paper's SPH used
+# ABAQUS with a 0.6 mm critical zone; our numbers are compared with it, not tuned to it.

@@ -61,9 +61,9 @@ view.state.result.sweep_optimum  # model -> (h1 mm, h2 mm, V_bl m/s)
 # The committed SPH sweep (`docs/data/sweep_summary.csv`) is on the plots above for the h1/h2
 # shown (green diamonds), with the momentum bound on V_r and the measured cone on the section;
 # the model variants (here `consistent` and `sph-calibrated`, the cone law fitted to the SPH cone
-# radii, `docs/cone_law.md`) and the momentum form of Recht-Ipson can be switched on. Error bars come from
-# `docs/data/resolution_uncertainty.csv` once the resolution study writes it; until then the
-# plots say there are none.
+# radii, `docs/cone_law.md`) and the momentum form of Recht-Ipson can be switched on. The error
+# bars are the resolution study's (`docs/data/resolution_uncertainty.csv`: |V_r(dx) - V_r(0.5 mm)|,
+# about 16 m/s at the sweep's 1 mm).
 
 # %%
 view.set_inputs(variants=("consistent", "sph-calibrated"), momentum=True)
