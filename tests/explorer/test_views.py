@@ -1,5 +1,6 @@
 """The analytical view without a browser: widget events give the analytical library's numbers."""
 
+import csv
 import re
 
 import numpy as np
@@ -139,9 +140,19 @@ def test_the_committed_sweep_is_on_the_plots_of_its_geometry():
     assert data["y"] == [float(r["v_r"]) for r in rows]
     cone = view.figures["cone_radius"][1]["sph_sweep"].data
     assert cone["y"] == [float(r["cone_radius_mm"]) for r in rows]
-    # no resolution uncertainty is committed yet: no bars, and the plot says so
-    assert all(np.isnan(data["lower"]))
-    assert "not measured" in view.figures["v_r"][1]["note"].text
+    # the error bars: the committed resolution study's |V_r(1 mm) - V_r(0.5 mm)|, read here
+    # from its CSV by hand, on every 1 mm point
+    from explorer.sph_points import UNCERTAINTY_CSV
+
+    with open(UNCERTAINTY_CSV, newline="") as fh:
+        widths = {(r["quantity"], float(r["spacing_mm"])): float(r["half_width"])
+                  for r in csv.DictReader(fh)}
+    assert all(float(r["spacing_mm"]) == 1.0 for r in rows)
+    w = widths[("v_r", 1.0)]
+    assert 0.0 < w < 0.2 * max(abs(v) for v in data["y"])
+    assert data["lower"] == pytest.approx([y - w for y in data["y"]], abs=1e-9)
+    assert data["upper"] == pytest.approx([y + w for y in data["y"]], abs=1e-9)
+    assert "not measured" not in view.figures["v_r"][1]["note"].text
     release(view.h1, 6.0)
     rows = sweep_csv(6.0, 4.0)
     assert view.figures["e_abs"][1]["sph_sweep"].data["y"] == [float(r["e_abs_j"]) for r in rows]
