@@ -53,7 +53,7 @@ import numpy as np
 from solver.materials import slots
 from solver.materials.state import Deformation, MaterialResponse, MaterialState
 
-from . import contact, equations, wall
+from . import contact, energy, equations, wall
 from .boundaries import GHOST_FIELDS, apply_fixed
 from .domain import SingleDomain
 from .kernels import SUPPORT, kernel_id
@@ -492,47 +492,14 @@ class Solver:
             p.eroded |= p.eps_p >= self._erosion[p.mat]
 
     def _advance_energy(self, p, kin, forces, sigma_n, rho_mid, plastic, dt) -> None:
+        """Internal energy and the budget's counters over the step (:mod:`.energy`)."""
         t0 = time.perf_counter()
-        sigma_mid = 0.5 * (sigma_n + equations.total_stress(p.pressure, p.S))
-        self._count_failure_release(p, kin, sigma_n, rho_mid, plastic, dt)
-        heat = forces.dissipation + forces.contact_heating
-        # dissipation by the trapezoidal rule, q_n from the last step's force stage: it is then
-        # centred like the kicks that remove the same work from the kinetic energy
-        heat_mid = 0.5 * (p.heat_rate + heat)
-        p.e += dt * equations.energy_rate(sigma_mid, kin.D, rho_mid, heat_mid)
-        p.heat_rate = heat
-        p.av_work += dt * forces.av_heating
-        p.art_stress_work += dt * (forces.dissipation - forces.av_heating)
-        p.contact_work += dt * forces.contact_heating
-        # the volumetric part of sigma : D / rho: (tr sigma / 3) tr D / rho
-        p.pressure_work += dt * (sigma_mid[:, 0] + sigma_mid[:, 1] + sigma_mid[:, 2]) / 3.0 * (
-            kin.D[:, 0] + kin.D[:, 1] + kin.D[:, 2]) / rho_mid
+        energy.advance_energy(dt, sigma_n, p.pressure, p.S, kin.D, rho_mid, plastic, p.mat,
+                              self.material_params, forces.dissipation, forces.av_heating,
+                              forces.contact_heating, p.e, p.heat_rate, p.av_work,
+                              p.art_stress_work, p.contact_work, p.pressure_work,
+                              p.failure_release)
         self.timings["integration"] += time.perf_counter() - t0
-
-    def _count_failure_release(self, p, kin, sigma_n, rho_mid, plastic, dt) -> None:
-        """Add to ``failure_release`` the shear energy of points whose deviator the step zeroed.
-
-        A point that fails (metal damage 1, a fractured ceramic at zero pressure) has S set to 0
-        by the material update: the elastic shear energy it stored, S_n:S_n / (4 G rho), and the
-        step's deviatoric work (S_n / 2):D dt / rho stay in e as heat but are neither plastic work
-        (the material counts Y deps_p) nor stored; this counts them (J/kg).
-        """
-        lost = ~p.S.any(axis=1)
-        if not lost.any():
-            return
-        s_n = sigma_n[lost].copy()
-        s_n[:, :3] -= (s_n[:, 0] + s_n[:, 1] + s_n[:, 2])[:, None] / 3.0
-        lost = np.flatnonzero(lost)[s_n.any(axis=1)]
-        if lost.size == 0:
-            return
-        s_n = s_n[s_n.any(axis=1)]
-        g = self.material_params[p.mat[lost], slots.SHEAR]
-        d = kin.D[lost]
-        rho = rho_mid[lost]
-        ss = (s_n[:, :3] ** 2).sum(axis=1) + 2.0 * (s_n[:, 3:] ** 2).sum(axis=1)
-        sd = (s_n[:, :3] * d[:, :3]).sum(axis=1) + 2.0 * (s_n[:, 3:] * d[:, 3:]).sum(axis=1)
-        stored = np.divide(ss, 4.0 * g * rho, out=np.zeros(lost.size), where=g > 0)
-        p.failure_release[lost] += stored + 0.5 * sd * dt / rho - plastic[lost]
 
     # -- diagnostics ---------------------------------------------------------------------------
     def contact_spring_energy(self, p: Particles) -> float:
