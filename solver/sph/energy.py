@@ -1,4 +1,4 @@
-"""The energy update of a step and its counters, in one pass over the particles (numba).
+"""The energy update of a step and the energy budget's sums, each one pass over the particles.
 
 The step's internal energy and the counters of the energy budget
 (:meth:`solver.sph.Solver.energy_budget`) are point functions of the step's stress, rates and
@@ -19,10 +19,14 @@ has its deviator set to zero by the material update: the elastic shear energy it
 ``S_n : S_n / (4 G rho)``, and the step's deviatoric work ``(S_n / 2) : D dt / rho`` stay in
 ``e`` as heat but are neither plastic work (the material counts ``Y deps_p``) nor stored; this
 counts them (J/kg), for the points whose deviator is zero after the step and was not before.
+
+:func:`energy_sums` gives the budget's mass-weighted sums of a time-series row in one serial
+loop (numpy's sums are pairwise, this one is sequential: the energies agree to round-off).
 """
 
 from __future__ import annotations
 
+import numpy as np
 from numba import njit, prange
 
 from solver.materials import slots
@@ -74,3 +78,37 @@ def advance_energy(dt, sigma_n, pressure, S, D, rho_mid, plastic, mat, material_
         contact_work[i] += dt * contact_heating[i]
         pressure_work[i] += (dt * (m0 + m1 + m2) / 3.0 * (D[i, 0] + D[i, 1] + D[i, 2])
                              / rho_mid[i])
+
+
+#: the order of :func:`energy_sums`' result
+SUMS = ("kinetic", "internal", "plastic_work", "av_work", "art_stress_work", "contact_work",
+        "pressure_work", "failure_release", "elastic_shear")
+
+
+@njit(cache=True, error_model="numpy")
+def energy_sums(m, v, e, S, rho, mat, material_params, plastic_work, av_work, art_stress_work,
+                contact_work, pressure_work, failure_release):
+    """The energies [J] of the particles given, in the order of :data:`SUMS`, in one pass.
+
+    Kinetic ``sum m v^2 / 2``, internal ``sum m e``, each counter ``sum m c``, and the shear
+    strain energy stored in S, ``sum m S:S / (4 G rho)`` with G of the particle's material
+    (points of a material without one count 0). Serial, so the sums do not depend on the
+    thread count.
+    """
+    out = np.zeros(len(SUMS))
+    for i in range(m.shape[0]):
+        mi = m[i]
+        out[0] += 0.5 * mi * (v[i, 0] ** 2 + v[i, 1] ** 2 + v[i, 2] ** 2)
+        out[1] += mi * e[i]
+        out[2] += mi * plastic_work[i]
+        out[3] += mi * av_work[i]
+        out[4] += mi * art_stress_work[i]
+        out[5] += mi * contact_work[i]
+        out[6] += mi * pressure_work[i]
+        out[7] += mi * failure_release[i]
+        g = material_params[mat[i], slots.SHEAR]
+        if g > 0:
+            s2 = (S[i, 0] ** 2 + S[i, 1] ** 2 + S[i, 2] ** 2
+                  + 2.0 * (S[i, 3] ** 2 + S[i, 4] ** 2 + S[i, 5] ** 2))
+            out[8] += mi * s2 / (4.0 * g * rho[i])
+    return out

@@ -485,6 +485,23 @@ def balsara_factor(L, c, h, eps):
 # ---------------------------------------------------------------------------------------------
 # stress
 # ---------------------------------------------------------------------------------------------
+@njit(cache=True, error_model="numpy")
+def smallest_signal_time(h, c, v, div_v, visc_coefficient):
+    """min_i h_i / (c_i + |v_i| + k h_i max(0, -div v_i)) [s], ``k = visc_coefficient``.
+
+    The CFL limit's particle time before the Courant number (:meth:`Solver.stable_dt` says
+    where ``k`` comes from); one pass, the same arithmetic as the numpy expression.
+    """
+    best = np.inf
+    for i in range(h.shape[0]):
+        speed = math.sqrt(v[i, 0] ** 2 + v[i, 1] ** 2 + v[i, 2] ** 2)
+        compress = -div_v[i] if -div_v[i] > 0.0 else 0.0
+        t = h[i] / (c[i] + speed + visc_coefficient * h[i] * compress)
+        if t < best:
+            best = t
+    return best
+
+
 @njit(cache=True)
 def total_stress(pressure, S):
     """Cauchy stress sigma = -p I + S as (N, 6) [Pa]."""

@@ -397,14 +397,12 @@ class Solver:
         above the CFL step 0.3 h / c. The first call initialises the solver.
         """
         self._require_initialised(p)
-        speed = np.sqrt((p.v**2).sum(axis=1))
-        compress = np.maximum(0.0, -self._div_v)
         if self._av == equations.AV_BULK:
-            visc = 2.0 * equations.BULK_QUADRATIC_PER_BETA * self.params.beta * p.h * compress
+            k = 2.0 * equations.BULK_QUADRATIC_PER_BETA * self.params.beta
         else:
-            visc = 1.2 * self.params.beta * p.h * compress
-        signal = p.sound_speed + speed + visc
-        return self.domain.global_min(self.params.cfl * np.min(p.h / signal, initial=np.inf))
+            k = 1.2 * self.params.beta
+        t = equations.smallest_signal_time(p.h, p.sound_speed, p.v, self._div_v, k)
+        return self.domain.global_min(self.params.cfl * t)
 
     def step(self, p: Particles, dt: float) -> None:
         """Advance the particles ``p`` in place by ``dt`` [s] (see the module docstring).
@@ -531,22 +529,12 @@ class Solver:
         With symmetry planes these are the energies of the modelled part only; on a decomposed
         run they are summed over the domain's processes.
         """
-        kinetic = 0.5 * float(np.sum(p.m * (p.v**2).sum(axis=1)))
-        internal = float(np.sum(p.m * p.e))
+        sums = dict(zip(energy.SUMS, energy.energy_sums(
+            p.m, p.v, p.e, p.S, p.rho, p.mat, self.material_params, p.plastic_work, p.av_work,
+            p.art_stress_work, p.contact_work, p.pressure_work, p.failure_release), strict=True))
+        kinetic, internal = sums.pop("kinetic"), sums.pop("internal")
+        parts = {name: float(value) for name, value in sums.items()}
         spring = self._spring_energy_now(p)
-        g = self.material_params[p.mat, slots.SHEAR]
-        s2 = (p.S[:, :3] ** 2).sum(axis=1) + 2.0 * (p.S[:, 3:] ** 2).sum(axis=1)
-        shear = float(np.sum(np.divide(p.m * s2, 4.0 * g * p.rho, out=np.zeros(len(p)),
-                                       where=g > 0)))
-        parts = {
-            "plastic_work": float(np.sum(p.m * p.plastic_work)),
-            "av_work": float(np.sum(p.m * p.av_work)),
-            "art_stress_work": float(np.sum(p.m * p.art_stress_work)),
-            "contact_work": float(np.sum(p.m * p.contact_work)),
-            "pressure_work": float(np.sum(p.m * p.pressure_work)),
-            "failure_release": float(np.sum(p.m * p.failure_release)),
-            "elastic_shear": shear,
-        }
         if self.wall is not None:
             spring += float(wall.wall_energy(p.x, p.m, p.h, p.sound_speed, len(p), self.wall))
         local = {

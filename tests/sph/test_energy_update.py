@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import numpy as np
+import pytest
 
 from solver.materials import slots
 from solver.sph.energy import advance_energy
@@ -93,3 +94,36 @@ def test_failure_release_of_a_uniaxial_deviator_by_hand():
     assert got["failure_release"][0] == np.float64(6e18 / (4 * 26e9 * 2700) - 1000.0)
     # the stress power at D = 0 and no heating: e unchanged
     assert got["e"][0] == 0.0
+
+
+def test_energy_sums_against_numpy_and_by_hand():
+    from solver.sph.energy import SUMS, energy_sums
+
+    rng = np.random.default_rng(3)
+    n = 1000
+    m = rng.uniform(1e-6, 1e-5, n)
+    v = rng.normal(0, 300, (n, 3))
+    S = rng.normal(0, 2e8, (n, 6))
+    rho = rng.uniform(2e3, 8e3, n)
+    mat = rng.integers(0, 2, n).astype(np.int32)
+    params = np.zeros((2, slots.NPARAM))
+    params[:, slots.SHEAR] = (26e9, 0.0)  # the second material has no shear modulus
+    counters = [rng.uniform(0, 1e5, n) for _ in range(7)]  # e, then the six counters
+    got = dict(zip(SUMS, energy_sums(m, v, *counters[:1], S, rho, mat, params, *counters[1:]),
+                   strict=True))
+    g = params[mat, slots.SHEAR]
+    s2 = (S[:, :3] ** 2).sum(axis=1) + 2.0 * (S[:, 3:] ** 2).sum(axis=1)
+    want = {"kinetic": 0.5 * np.sum(m * (v ** 2).sum(axis=1)),
+            "elastic_shear": np.sum(np.where(g > 0, m * s2 / (4.0 * np.where(g > 0, g, 1.0)
+                                                              * rho), 0.0))}
+    for name, c in zip(SUMS[1:8], counters, strict=True):
+        want[name] = np.sum(m * c)
+    for name in SUMS:
+        assert got[name] == pytest.approx(want[name], rel=1e-12), name
+    # one particle by hand: m 2 g at (3, 4, 0) m/s: 0.5 * 0.002 * 25 = 0.025 J; S = (1, 0, 0,
+    # 0, 0, 1) MPa: S:S = 1e12 + 2e12 = 3e12 Pa^2, / (4 * 26e9 * 2500) * 0.002 = 2.3077e-5 J
+    one = energy_sums(np.array([0.002]), np.array([[3.0, 4.0, 0.0]]), np.zeros(1),
+                      np.array([[1e6, 0, 0, 0, 0, 1e6]]), np.array([2500.0]),
+                      np.zeros(1, np.int32), params, *(np.zeros(1) for _ in range(6)))
+    assert one[0] == pytest.approx(0.025, rel=1e-15)
+    assert one[8] == pytest.approx(0.002 * 3e12 / (4 * 26e9 * 2500), rel=1e-15)
