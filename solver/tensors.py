@@ -4,7 +4,8 @@ Storage (docs/conventions.md): a symmetric tensor is ``[..., 6]`` in the order
 ``xx, yy, zz, xy, yz, zx`` (tensor components, not engineering shear strains); a spin
 ``W = (L - L^T)/2`` is ``[..., 3]`` in the order ``W_xy, W_yz, W_zx``.
 
-The point functions (:func:`von_mises`, :func:`equivalent_strain_rate`, :func:`jaumann_rotate`)
+The point functions (:func:`double_dot`, :func:`von_mises`, :func:`equivalent_strain_rate`,
+:func:`jaumann_rotate`)
 are plain arithmetic on their arguments, so one formula serves twice: called with numpy arrays
 (one component per argument) it works on whole fields, and compiled by numba
 (:mod:`solver.materials.strength` wraps them with ``njit``) it runs inside the kernels. This
@@ -44,6 +45,15 @@ def spin_matrix(w3) -> np.ndarray:
     out[..., 0, 1], out[..., 1, 2], out[..., 2, 0] = w3[..., 0], w3[..., 1], w3[..., 2]
     out[..., 1, 0], out[..., 2, 1], out[..., 0, 2] = -w3[..., 0], -w3[..., 1], -w3[..., 2]
     return out
+
+
+def double_dot(a0, a1, a2, a3, a4, a5, b0, b1, b2, b3, b4, b5):
+    """``A : B`` of two symmetric tensors (the shear components count twice).
+
+    Scalars or arrays (one per component); the sum is ``(a0 b0 + a1 b1 + a2 b2) + 2 (a3 b3 +
+    a4 b4 + a5 b5)``, in that order.
+    """
+    return a0 * b0 + a1 * b1 + a2 * b2 + 2.0 * (a3 * b3 + a4 * b4 + a5 * b5)
 
 
 def von_mises(s0, s1, s2, s3, s4, s5):

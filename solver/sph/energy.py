@@ -29,7 +29,11 @@ from __future__ import annotations
 import numpy as np
 from numba import njit, prange
 
+from solver import tensors
 from solver.materials import slots
+
+#: :func:`solver.tensors.double_dot`, compiled for the kernels
+double_dot = njit(cache=True, error_model="numpy")(tensors.double_dot)
 
 
 @njit(cache=True, parallel=True, error_model="numpy")
@@ -56,9 +60,9 @@ def advance_energy(dt, sigma_n, pressure, S, D, rho_mid, plastic, mat, material_
             if s0 != 0.0 or s1 != 0.0 or s2 != 0.0 or s3 != 0.0 or s4 != 0.0 or s5 != 0.0:
                 # ... and was not before: count what the failure released
                 g = material_params[mat[i], slots.SHEAR]
-                ss = (s0 ** 2 + s1 ** 2 + s2 ** 2) + 2.0 * (s3 ** 2 + s4 ** 2 + s5 ** 2)
-                sd = ((s0 * D[i, 0] + s1 * D[i, 1] + s2 * D[i, 2])
-                      + 2.0 * (s3 * D[i, 3] + s4 * D[i, 4] + s5 * D[i, 5]))
+                ss = double_dot(s0, s1, s2, s3, s4, s5, s0, s1, s2, s3, s4, s5)
+                sd = double_dot(s0, s1, s2, s3, s4, s5,
+                                D[i, 0], D[i, 1], D[i, 2], D[i, 3], D[i, 4], D[i, 5])
                 stored = ss / (4.0 * g * rho_mid[i]) if g > 0 else 0.0
                 failure_release[i] += stored + 0.5 * sd * dt / rho_mid[i] - plastic[i]
         m0 = 0.5 * (sigma_n[i, 0] + (S[i, 0] - pressure[i]))
@@ -69,8 +73,8 @@ def advance_energy(dt, sigma_n, pressure, S, D, rho_mid, plastic, mat, material_
         m5 = 0.5 * (sigma_n[i, 5] + S[i, 5])
         heat = dissipation[i] + contact_heating[i]
         heat_mid = 0.5 * (heat_rate[i] + heat)
-        power = (m0 * D[i, 0] + m1 * D[i, 1] + m2 * D[i, 2]
-                 + 2.0 * (m3 * D[i, 3] + m4 * D[i, 4] + m5 * D[i, 5])) / rho_mid[i]
+        power = double_dot(m0, m1, m2, m3, m4, m5,
+                           D[i, 0], D[i, 1], D[i, 2], D[i, 3], D[i, 4], D[i, 5]) / rho_mid[i]
         e[i] += dt * (power + heat_mid)
         heat_rate[i] = heat
         av_work[i] += dt * av_heating[i]
@@ -108,7 +112,7 @@ def energy_sums(m, v, e, S, rho, mat, material_params, plastic_work, av_work, ar
         out[7] += mi * failure_release[i]
         g = material_params[mat[i], slots.SHEAR]
         if g > 0:
-            s2 = (S[i, 0] ** 2 + S[i, 1] ** 2 + S[i, 2] ** 2
-                  + 2.0 * (S[i, 3] ** 2 + S[i, 4] ** 2 + S[i, 5] ** 2))
-            out[8] += mi * s2 / (4.0 * g * rho[i])
+            s0, s1, s2, s3, s4, s5 = S[i, 0], S[i, 1], S[i, 2], S[i, 3], S[i, 4], S[i, 5]
+            ss = double_dot(s0, s1, s2, s3, s4, s5, s0, s1, s2, s3, s4, s5)
+            out[8] += mi * ss / (4.0 * g * rho[i])
     return out

@@ -97,6 +97,7 @@ from typing import NamedTuple
 import numpy as np
 from numba import get_num_threads, njit, prange
 
+from .energy import double_dot
 from .kernels import SIGMA, kernel_pair, w_shape
 from .pairs import ERODED, NEAR_OPEN, OPEN
 
@@ -482,9 +483,6 @@ def balsara_factor(L, c, h, eps):
     return f
 
 
-# ---------------------------------------------------------------------------------------------
-# stress
-# ---------------------------------------------------------------------------------------------
 @njit(cache=True, error_model="numpy")
 def smallest_signal_time(h, c, v, div_v, visc_coefficient):
     """min_i h_i / (c_i + |v_i| + k h_i max(0, -div v_i)) [s], ``k = visc_coefficient``.
@@ -502,6 +500,9 @@ def smallest_signal_time(h, c, v, div_v, visc_coefficient):
     return best
 
 
+# ---------------------------------------------------------------------------------------------
+# stress
+# ---------------------------------------------------------------------------------------------
 @njit(cache=True)
 def total_stress(pressure, S):
     """Cauchy stress sigma = -p I + S as (N, 6) [Pa]."""
@@ -638,7 +639,7 @@ def momentum_rate(pairs, f, sigma, R, visc, rate, prm, kid, nchunk=1):
     docstring), carry no force. Also returns the heating by the pair terms that are not stress
     work, q_i = sum_j m_j v_ij . ((Pi_ij/2 + Q_i) I - f^n (R_i + R_j)/2) . grad_i W_ij [W/kg]
     (AV heating and artificial-stress work; each pair's work goes to its two particles, the
-    bulk pressure's by their own Q), for :func:`energy_rate`.
+    bulk pressure's by their own Q), for :func:`solver.sph.energy.advance_energy`.
 
     Returns
     -------
@@ -757,18 +758,7 @@ def stress_power(sigma, D, rho):
     n = D.shape[0]
     out = np.empty(n)
     for i in range(n):
-        s = (sigma[i, 0] * D[i, 0] + sigma[i, 1] * D[i, 1] + sigma[i, 2] * D[i, 2]
-             + 2.0 * (sigma[i, 3] * D[i, 3] + sigma[i, 4] * D[i, 4] + sigma[i, 5] * D[i, 5]))
-        out[i] = s / rho[i]
+        out[i] = double_dot(sigma[i, 0], sigma[i, 1], sigma[i, 2], sigma[i, 3], sigma[i, 4],
+                            sigma[i, 5], D[i, 0], D[i, 1], D[i, 2], D[i, 3], D[i, 4],
+                            D[i, 5]) / rho[i]
     return out
-
-
-@njit(cache=True)
-def energy_rate(sigma, D, rho, dissipation):
-    """Internal energy rate de_i/dt = sigma_i : D_i / rho_i + q_i [W/kg].
-
-    The first term is the stress work of the velocity gradient that also drives the material
-    update; q_i (from :func:`momentum_rate`) is the AV heating and artificial-stress work, so that
-    kinetic + internal energy is conserved.
-    """
-    return stress_power(sigma, D, rho) + dissipation

@@ -86,3 +86,13 @@ def test_jaumann_steps_of_a_rotating_stress_converge_to_the_closed_form():
     assert e1 / e2 == pytest.approx(2.0, rel=0.01)  # first order in dt: the explicit step
     # zz is untouched by a rotation about z
     assert tensors.jaumann_rotate(*s0, w, 0.0, 0.0, 1e-6)[2] == s0[2]
+
+
+def test_double_dot_is_the_full_contraction_of_the_matrices():
+    a = np.arange(1.0, 7.0)                      # xx 1, yy 2, zz 3, xy 4, yz 5, zx 6
+    b = np.array([0.5, -1.0, 2.0, 3.0, -0.25, 1.5])
+    # by hand: 0.5 - 2 + 6 + 2 (12 - 1.25 + 9) = 4.5 + 39.5 = 44
+    assert tensors.double_dot(*a, *b) == 44.0
+    assert tensors.double_dot(*a, *b) == np.sum(tensors.to_matrix(a) * tensors.to_matrix(b))
+    from solver.sph.energy import double_dot  # the compiled one the kernels call
+    assert double_dot(*a, *b) == 44.0
