@@ -7,7 +7,8 @@ paired ``notebooks/NN_name.ipynb`` is written with the outputs, so a reader of t
 sees the figures without running anything. Outputs are kept small and clean (stderr, where
 libraries warn, is dropped): figures as PNG, text, and
 HTML or Markdown up to :data:`MAX_TEXT_BYTES` and without scripts; anything else (widget and
-JavaScript bundles) is dropped. ``python tools/execute_notebooks.py notebooks/02_sph_impact.py`` does one notebook.
+JavaScript bundles) is dropped. ``python tools/execute_notebooks.py
+notebooks/02_sph_impact.py`` does one notebook.
 """
 
 from __future__ import annotations

@@ -18,7 +18,7 @@ def _scipy_labels(x, link):
 
 def _same_partition(a, b):
     # two labellings are the same partition when each label of one maps to one label of the other
-    pairs = set(zip(a.tolist(), b.tolist()))
+    pairs = set(zip(a.tolist(), b.tolist(), strict=True))
     return len(pairs) == len(set(a.tolist())) == len(set(b.tolist()))
 
 
