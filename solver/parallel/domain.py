@@ -128,14 +128,16 @@ class MPIDomain:
             raise RuntimeError("MPIDomain.select_halo before the first redistribution")
         self.halo = build_halo(p.x, self.decomposition, radius, self.comm)
 
-    def halo_rows(self, p) -> dict[str, np.ndarray] | None:
-        """The halo's :data:`GHOST_FIELDS`, fresh from their owners (collective).
+    def halo_rows(self, p, names=None) -> dict[str, np.ndarray] | None:
+        """The halo's ``names`` (default :data:`GHOST_FIELDS`), fresh from their owners.
 
-        None on one rank: there is no halo.
+        Collective, with the same names on every rank; read through ``p``'s attributes. None on
+        one rank: there is no halo.
         """
         if is_serial(self.comm):
             return None
-        return self.halo.ghost_rows({name: getattr(p, name) for name in GHOST_FIELDS})
+        names = GHOST_FIELDS if names is None else names
+        return self.halo.ghost_rows({name: getattr(p, name) for name in names})
 
     def global_min(self, value: float) -> float:
         """The smallest ``value`` over the ranks (collective)."""

@@ -1,7 +1,10 @@
 """Contact between different bodies: a repulsive penalty force, never an attractive one.
 
-Particles of different bodies do not see each other in the SPH sums (:mod:`.equations`). Instead,
-pairs (i, j) of different bodies push apart by a penalty spring with a dashpot,
+Particles of different bodies do not see each other in the SPH sums (:mod:`.equations`). Three
+laws (``SPHParameters.contact_normal``) push them apart: two of pair springs, ``"centres"`` and
+``"surface"``, and ``"colour"`` (the default), a penalty on each particle's colour of the other
+bodies, further below. The pair-spring laws: pairs (i, j) of different bodies push apart by a
+penalty spring with a dashpot,
 
     k = kappa m_red (c_ij / r_c)^2,   m_red = m_i m_j / (m_i + m_j),
     r_c = contact_distance dx_ij      (dx_ij = h_ij / h_factor, the initial spacing),
@@ -22,18 +25,18 @@ Two lattice faces sliding over each other then push along lines that tilt by up 
 as the particles pass: a particle-scale roughness that acts as friction (tangential/normal
 impulse 0.08-0.36 in oblique impacts, tests/sph/test_contact.py).
 
-``"surface"`` (default): frictionless. Each particle near another body carries the outward unit
-normal n of its own body's surface (from the gradient of the body's colour function, sum_j V_j
-W_ij over its own body) and its flatness F, the kernel-weighted mean cosine between its normal and
-its neighbours' (sum_j V_j W_ij n_i . n_j / sum_j V_j W_ij |n_j|^2), both from the kinematic stage
-(:func:`.equations.kinematics`). Only the normal of a particle inside a flat face (F >= 0.9,
-between the 0.85 of edges and the 0.99 of faces) is trusted. Hand sums over a cubic lattice (cubic
-spline, h = 1.3 dx; tests/sph/test_contact.py): F = 1 inside a face and 0.993 two spacings from
-its edge, but 0.837 next to the edge, 0.845 on it and 0.795 at a corner; the colour's level
-surfaces are rounded there (the normal next to an edge tilts by 4.75 degrees, on it by 45), and a
-tilt theta shortens the gap to a partner at a tangential offset t by t sin(theta): a contact felt
-before the faces touch. A pair pushes along the normal of the face it has, along the mean of the
-two when both are faces,
+``"surface"`` (the default before the colour law): frictionless. Each particle near another body
+carries the outward unit normal n of its own body's surface (from the gradient of the body's colour
+function, sum_j V_j W_ij over its own body) and its flatness F, the kernel-weighted mean cosine
+between its normal and its neighbours' (sum_j V_j W_ij n_i . n_j / sum_j V_j W_ij |n_j|^2), both
+from the kinematic stage (:func:`.equations.kinematics`). Only the normal of a particle inside a
+flat face (F >= 0.9, between the 0.85 of edges and the 0.99 of faces) is trusted. Hand sums over a
+cubic lattice (cubic spline, h = 1.3 dx; tests/sph/test_contact.py): F = 1 inside a face and 0.993
+two spacings from its edge, but 0.837 next to the edge, 0.845 on it and 0.795 at a corner; the
+colour's level surfaces are rounded there (the normal next to an edge tilts by 4.75 degrees, on it
+by 45), and a tilt theta shortens the gap to a partner at a tangential offset t by t sin(theta): a
+contact felt before the faces touch. A pair pushes along the normal of the face it has, along the
+mean of the two when both are faces,
 
     e = n_j,  -n_i,  or (n_j - n_i) / |n_j - n_i|     (e_ji = -e_ij: momentum conserved exactly),
 
@@ -75,6 +78,38 @@ with F_n the pair's normal force, i.e. Coulomb's law regularised at small slip b
 damped tangential dashpot (the normal dashpot's coefficient, which the CFL step resolves). Its
 work heats both particles.
 
+``"colour"`` (default): frictionless, and conservative as a function of the positions alone
+(the surface law's thresholds and turning normals are not, docs/numerics.md). Each particle i
+measures how far it has entered the other bodies by their colour at its position,
+
+    phi_i = sum_{j of another body} V_j W(r_ij, h_ij),   V_j = dx_j^3 (the initial volume),
+
+and the contact's energy is a penalty on the colour beyond the colour phi_c that a particle one
+contact distance r_c outside a flat lattice face sees (:func:`lattice_colour`; 0.2302 for the
+cubic spline at h = 1.3 dx, r_c = dx),
+
+    U = sum_i m_i 1/2 K_i max(0, phi_i - phi_c)^2,   K_i = kappa c0_i^2 / (4 (g_c r_c / dx)^2),
+
+g_c = dx |d phi / dz| at that gap (0.458), c0_i = sqrt(K / rho0) of the particle's material, so
+that a face pair of lattice particles is as stiff as the pair springs above (k = kappa m_red
+(c / r_c)^2, both bodies' penalties together). Its exact gradient is a central force per pair,
+
+    F_i = -(m_i P_i V_j + m_j P_j V_i) grad_i W_ij = -F_j,   P_i = K_i max(0, phi_i - phi_c),
+
+repulsive for every pair (P >= 0, dW/dr < 0), momentum-conserving, and, since U depends on the
+positions only, energy-conserving to the time integration's error. Because phi sums a whole
+kernel support of partners, its level sets are smooth: on a lattice face phi at the gap r_c varies
+by +-0.0008 along the face (a gap ripple of 0.2 % of dx), where a pair spring's partners come and
+go as the particles pass (the line of centres' roughness). The damping is Rayleigh's, on the rate
+of the colour, phi_i' = sum_j V_j v_ij . grad_i W_ij, while it grows (the particle moves deeper):
+P_i gains D_i = C_i ramp max(0, phi_i'), C_i = zeta sqrt(K_i) dx / g_c (zeta of critical for a
+face pair; ramped over the first 5 % of r_c as the dashpot above), and the damping forces take
+sum_i m_i D_i phi_i' >= 0 of kinetic energy, which heats particle i (its own term). Sliding along
+a face leaves phi nearly unchanged, so neither the spring nor the damping resists it. A deep
+overlap would weaken the push (phi saturates inside a body), but at the pair springs' stiffness
+the overlaps stay small (tests/sph/test_contact.py: a block at 300 m/s onto a plate never comes
+closer than half a spacing). ``contact_friction`` is not offered with this law.
+
 Choice for the target: the ceramic and the aluminium backing are **bonded** (one body, two
 materials, full SPH interaction across the interface, as an adhesive joint), and the projectile is
 a separate body in contact with the target. tests/sph/test_contact.py shows both behaviours.
@@ -86,6 +121,7 @@ Eroded particles (``PairArrays.state``) are in contact with nothing.
 
 from __future__ import annotations
 
+import functools
 import math
 from typing import NamedTuple
 
@@ -93,6 +129,7 @@ import numpy as np
 from numba import njit, prange
 
 from .equations import _reduce, _rows
+from .kernels import SIGMA, kernel_id, kernel_pair, kernel_values
 from .pairs import ERODED
 
 #: overlap (fraction of r_c) over which the contact damping is ramped in
@@ -126,7 +163,9 @@ class ContactParameters(NamedTuple):
 
     ``distance``: r_c in initial spacings; ``h_factor``: h / dx; ``stiffness``: kappa;
     ``damping``: zeta, the fraction of critical damping; ``surface``: 1.0 to push along the
-    surface normals, 0.0 along the line of centres; ``friction``: Coulomb's mu.
+    surface normals, 0.0 along the line of centres; ``friction``: Coulomb's mu; ``colour``:
+    1.0 for the colour law, with ``colour_gap`` phi_c and ``colour_slope`` g_c of
+    :func:`lattice_colour` at r_c and ``kernel`` the SPH kernel's id.
     """
 
     distance: float
@@ -135,14 +174,49 @@ class ContactParameters(NamedTuple):
     damping: float
     surface: float
     friction: float
+    colour: float
+    colour_gap: float
+    colour_slope: float
+    kernel: int
 
 
 def contact_parameters(params) -> ContactParameters:
     """The :class:`ContactParameters` of an :class:`~solver.sph.SPHParameters` (as floats)."""
+    kid = kernel_id(params.kernel)
+    colour, slope = lattice_colour(kid, float(params.h_factor), float(params.contact_distance))
     return ContactParameters(float(params.contact_distance), float(params.h_factor),
                              float(params.contact_stiffness), float(params.contact_damping),
                              1.0 if params.contact_normal == "surface" else 0.0,
-                             float(params.contact_friction))
+                             float(params.contact_friction),
+                             1.0 if params.contact_normal == "colour" else 0.0,
+                             colour, slope, kid)
+
+
+@functools.lru_cache(maxsize=16)
+def lattice_colour(kid: int, h_factor: float, gap: float) -> tuple[float, float]:
+    """(phi, dx |d phi / dz|) that a point ``gap`` spacings outside a flat lattice face sees.
+
+    phi = sum_j dx^3 W(|x - x_j|, h_factor dx) over the half-space lattice (spacing dx, its last
+    plane at z = 0, the point at z = gap dx), averaged over a 4 x 4 grid of the point's
+    positions along the face; the slope by central differences (+-1e-4 dx). Both are
+    independent of dx.
+    """
+    h = float(h_factor)
+    reach = int(np.ceil(2.0 * h + gap)) + 1
+    n = np.arange(-reach, reach + 1, dtype=np.float64)
+    zs = -np.arange(0, int(np.ceil(2.0 * h)) + 1, dtype=np.float64)
+    lat = np.stack(np.meshgrid(n, n, zs, indexing="ij"), axis=-1).reshape(-1, 3)
+
+    def colour(z):
+        total = 0.0
+        for a in range(4):
+            for b in range(4):
+                r = np.sqrt(((lat - (a / 4.0, b / 4.0, z)) ** 2).sum(axis=1))
+                total += kernel_values(r, h, kid).sum()
+        return total / 16.0
+
+    step = 1e-4
+    return colour(gap), abs(colour(gap + step) - colour(gap - step)) / (2.0 * step)
 
 
 @njit(cache=True, inline="always", error_model="numpy")
@@ -286,3 +360,123 @@ def contact_energy(pairs, f, prm):
             _f0, _f1, _f2, ej, _p = _pair(i, j, f, prm, 0.0)
             e[i] += ej if j < n_owned else 0.5 * ej
     return e.sum()
+
+
+# --- the colour law (module docstring, ``contact_normal = "colour"``) ---------------------------
+@njit(cache=True, inline="always", error_model="numpy")
+def _colour_pair(i, j, f, prm):
+    """(x_i - x_j (3), (1/r) dW/dr, W) of a pair of different bodies, or W = 0 out of reach."""
+    x = f.x
+    d0 = x[i, 0] - x[j, 0]
+    d1 = x[i, 1] - x[j, 1]
+    d2 = x[i, 2] - x[j, 2]
+    r = math.sqrt(d0 * d0 + d1 * d1 + d2 * d2)
+    hij = 0.5 * (f.h[i] + f.h[j])
+    g, w = kernel_pair(r, 1.0 / hij, prm.kernel)
+    return d0, d1, d2, g, SIGMA[prm.kernel] / (hij * hij * hij) * w
+
+
+@njit(cache=True, parallel=True, error_model="numpy")
+def colour_load(pairs, f, prm, rows, slot, c0, nchunk=1):
+    """Each owned row's colour penalty: (load P_i + D_i [J/kg], damping heat [W/kg], energy [J]).
+
+    ``rows`` the owned rows with a neighbour of another body (``slot[rows[a]] == a``, the
+    compact slots of :func:`.equations.contact_slots`), ``c0`` (n_owned,) each row's reference
+    sound speed. The colour and its rate sum over every pair of the half list (a ghost partner
+    counts for the owned end only: its own sum is its owner's). Rows outside ``rows`` get 0.
+    """
+    n_owned, offsets, indices = pairs
+    body, state, v, h = f.body, f.state, f.v, f.h
+    n_near = rows.shape[0]
+    buf = np.zeros((nchunk, n_near, 2))
+    vol = 1.0 / (prm.h_factor * prm.h_factor * prm.h_factor)
+    for ch in prange(nchunk):
+        lo, hi = _rows(ch, nchunk, n_near)
+        for a in range(lo, hi):
+            i = rows[a]
+            for k in range(offsets[i], offsets[i + 1]):
+                j = indices[k]
+                if body[j] == body[i] or (state[i] | state[j]) & ERODED:
+                    continue
+                d0, d1, d2, g, w = _colour_pair(i, j, f, prm)
+                if w == 0.0:
+                    continue
+                # v_ij . grad_i W_ij (the same for j: both factors change sign)
+                vg = g * ((v[i, 0] - v[j, 0]) * d0 + (v[i, 1] - v[j, 1]) * d1
+                          + (v[i, 2] - v[j, 2]) * d2)
+                vj = vol * h[j] * h[j] * h[j]
+                buf[ch, a, 0] += vj * w
+                buf[ch, a, 1] += vj * vg
+                if j < n_owned:
+                    b = slot[j]
+                    vi = vol * h[i] * h[i] * h[i]
+                    buf[ch, b, 0] += vi * w
+                    buf[ch, b, 1] += vi * vg
+    load = np.zeros(n_owned)
+    heat = np.zeros(n_owned)
+    energy = np.zeros(n_owned)
+    ramp_span = DAMPING_RAMP * prm.colour_slope * prm.distance  # colour of 5 % of r_c
+    for a in prange(n_near):
+        phi = 0.0
+        rate = 0.0
+        for ch in range(nchunk):
+            phi += buf[ch, a, 0]
+            rate += buf[ch, a, 1]
+        s = phi - prm.colour_gap
+        if s <= 0.0:
+            continue
+        i = rows[a]
+        stiff = prm.stiffness * c0[i] * c0[i] / (
+            4.0 * (prm.colour_slope * prm.distance) ** 2)
+        load[i] = stiff * s
+        energy[i] = 0.5 * f.m[i] * stiff * s * s
+        if rate > 0.0 and prm.damping > 0.0:
+            damp = prm.damping * math.sqrt(stiff) * (h[i] / prm.h_factor) / prm.colour_slope
+            d = damp * min(1.0, s / ramp_span) * rate
+            load[i] += d
+            heat[i] = d * rate
+    return load, heat, energy
+
+
+@njit(cache=True, parallel=True, error_model="numpy")
+def colour_rate(pairs, f, prm, rows, slot, load, nchunk=1):
+    """Contact acceleration (n_owned, 3) [m/s^2] of the colour law, from every row's ``load``.
+
+    ``load`` (owned rows, then the ghosts: :func:`colour_load`'s, gathered like any field);
+    ``rows`` and ``slot`` as :func:`colour_load`'s.
+    """
+    n_owned, offsets, indices = pairs
+    body, state, m, h = f.body, f.state, f.m, f.h
+    n_near = rows.shape[0]
+    buf = np.zeros((nchunk, n_near, 3))
+    vol = 1.0 / (prm.h_factor * prm.h_factor * prm.h_factor)
+    for ch in prange(nchunk):
+        lo, hi = _rows(ch, nchunk, n_near)
+        for a in range(lo, hi):
+            i = rows[a]
+            for k in range(offsets[i], offsets[i + 1]):
+                j = indices[k]
+                if body[j] == body[i] or (state[i] | state[j]) & ERODED:
+                    continue
+                if load[i] == 0.0 and load[j] == 0.0:
+                    continue
+                d0, d1, d2, g, w = _colour_pair(i, j, f, prm)
+                if w == 0.0:
+                    continue
+                # F_i = -(m_i P_i V_j + m_j P_j V_i) grad_i W_ij, grad_i W_ij = g (x_i - x_j)
+                c = -(m[i] * load[i] * vol * h[j] * h[j] * h[j]
+                      + m[j] * load[j] * vol * h[i] * h[i] * h[i]) * g
+                buf[ch, a, 0] += c * d0 / m[i]
+                buf[ch, a, 1] += c * d1 / m[i]
+                buf[ch, a, 2] += c * d2 / m[i]
+                if j < n_owned:
+                    b = slot[j]
+                    buf[ch, b, 0] -= c * d0 / m[j]
+                    buf[ch, b, 1] -= c * d1 / m[j]
+                    buf[ch, b, 2] -= c * d2 / m[j]
+    accel = np.zeros((n_owned, 3))
+    for a in prange(n_near):
+        for ch in range(nchunk):
+            for q in range(3):
+                accel[rows[a], q] += buf[ch, a, q]
+    return accel

@@ -65,8 +65,8 @@ class SingleDomain:
     def select_halo(self, p, radius: float) -> None:
         """Choose the other processes' particles within ``radius`` [m] of ``p``: none here."""
 
-    def halo_rows(self, p) -> dict[str, np.ndarray] | None:
-        """The halo's :data:`~solver.sph.boundaries.GHOST_FIELDS`, fresh from their owners.
+    def halo_rows(self, p, names=None) -> dict[str, np.ndarray] | None:
+        """The halo's ``names`` (default :data:`~solver.sph.boundaries.GHOST_FIELDS`), fresh.
 
         Read through ``p``'s attributes; None when there is no halo (always, here).
         """

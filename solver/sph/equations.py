@@ -213,12 +213,18 @@ def _opens(f, i, j, d0, d1, d2, r):
 def kinematics(pairs, f, B, use_correction, kid, nchunk=1, slot=None, cracks=False):
     """Velocity gradient of the owned rows; colour and its gradients where asked for.
 
-    L_ab = dv_a/dx_b = sum_j V_j (v_j - v_i)_a (B_i grad_i W_ij)_b with V_j = m_j / rho_j
-    [Libersky1993]; B is used only when ``use_correction``; ``kid`` is the kernel id
-    (:data:`solver.sph.kernels.KERNEL_IDS`). Half neighbour list ``pairs``: the pair product
-    P = (v_j - v_i) (x) grad_i W_ij is the same seen from j, so it is added to L_i with V_j and to
-    L_j with V_i. Pairs that open a crack are left out (module docstring), pairs with an eroded
-    particle are left out of everything.
+    L_ab = dv_a/dx_b = (1/rho_i) sum_j m_j (v_j - v_i)_a (B_i grad_i W_ij)_b [Gray2001]; B is
+    used only when ``use_correction``; ``kid`` is the kernel id
+    (:data:`solver.sph.kernels.KERNEL_IDS`). The weight m_j / rho_i, not the volume m_j / rho_j
+    of [Libersky1993], makes the stress power sigma_i : L_i / rho_i (:func:`stress_power`) the
+    work that the pair terms of :func:`momentum_rate` take from the kinetic energy, pair by
+    pair, also where rho_j differs from rho_i (the bonded SiC/Al interface, 3215 against 2703
+    kg/m^3): the volume weight left (rho_i / rho_j - 1) of each such pair's work unbooked
+    (docs/numerics.md, the energy error). Half neighbour list ``pairs``: the pair product
+    P = (v_j - v_i) (x) grad_i W_ij is the same seen from j, so m_j P is added to row i and
+    m_i P to row j, and each row's sum is divided by its density at the end. Pairs that open a
+    crack are left out (module docstring), pairs with an eroded particle are left out of
+    everything.
 
     Over the same pairs of one body, for the owned rows i with ``slot[i] >= 0`` (the particles
     near another body, which the contact needs; ``None``: none), the colour gradient
@@ -308,18 +314,19 @@ def kinematics(pairs, f, B, use_correction, kid, nchunk=1, slot=None, cracks=Fal
                 u0, u1, u2 = v[j, 0] - v[i, 0], v[j, 1] - v[i, 1], v[j, 2] - v[i, 2]
                 p = (u0 * g0, u0 * g1, u0 * g2, u1 * g0, u1 * g1, u1 * g2,
                      u2 * g0, u2 * g1, u2 * g2)
-                l0 += vj * p[0]
-                l1 += vj * p[1]
-                l2 += vj * p[2]
-                l3 += vj * p[3]
-                l4 += vj * p[4]
-                l5 += vj * p[5]
-                l6 += vj * p[6]
-                l7 += vj * p[7]
-                l8 += vj * p[8]
+                mj = m[j]
+                l0 += mj * p[0]
+                l1 += mj * p[1]
+                l2 += mj * p[2]
+                l3 += mj * p[3]
+                l4 += mj * p[4]
+                l5 += mj * p[5]
+                l6 += mj * p[6]
+                l7 += mj * p[7]
+                l8 += mj * p[8]
                 if j < n_owned:
                     for a in range(9):
-                        buf[c, j, a] += vi * p[a]
+                        buf[c, j, a] += m[i] * p[a]
             buf[c, i, 0] += l0
             buf[c, i, 1] += l1
             buf[c, i, 2] += l2
@@ -330,6 +337,8 @@ def kinematics(pairs, f, B, use_correction, kid, nchunk=1, slot=None, cracks=Fal
             buf[c, i, 7] += l7
             buf[c, i, 8] += l8
     L = _reduce(buf).reshape((n_owned, 3, 3))
+    for i in prange(n_owned):
+        L[i] /= rho[i]
     if use_correction:
         for i in prange(n_owned):
             L[i] = L[i] @ B[i].T  # sum_j dv_a (B grad)_b = sum_c (sum_j dv_a grad_c) B_bc
@@ -427,7 +436,10 @@ def strain_rate_and_spin(L):
 
 @njit(cache=True)
 def continuity_rate(rho, L):
-    """Density rate d rho_i/dt = -rho_i tr(L_i) = rho_i sum_j V_j v_ij . grad_i W_ij [kg/m^3/s]."""
+    """Density rate d rho_i/dt = -rho_i tr(L_i) = sum_j m_j v_ij . grad_i W_ij [kg/m^3/s].
+
+    (The standard SPH continuity equation, Monaghan 1992, without the gradient correction.)
+    """
     n = L.shape[0]
     out = np.empty(n)
     for i in range(n):

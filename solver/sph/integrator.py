@@ -108,13 +108,12 @@ class ForceRates:
     contact_spring: float = 0.0  # energy in the contact pairs' springs at this state [J]
 
 
-class _WithVelocity:
-    """The particles ``p`` read with another velocity ``v`` (nothing of ``p`` is changed)."""
+class _WithArrays:
+    """The particles ``p`` read with some arrays replaced or added (nothing of ``p`` changes)."""
 
-    __slots__ = ("_p", "v")
-
-    def __init__(self, p: Particles, v: np.ndarray):
-        self._p, self.v = p, v
+    def __init__(self, p: Particles, **arrays: np.ndarray):
+        self._p = p
+        self.__dict__.update(arrays)
 
     def __getattr__(self, name):
         return getattr(self._p, name)
@@ -182,7 +181,11 @@ class Solver:
         self._momentum = equations.momentum_parameters(params)
         self._av = equations.AV_IDS[params.av]
         self._contact = contact.contact_parameters(params)
+        self._colour = params.contact_normal == "colour"
         self.material_params = np.ascontiguousarray(material_params, dtype=np.float64)
+        # the colour contact's reference sound speed of each material, sqrt(K / rho0)
+        self._c0 = np.sqrt(self.material_params[:, slots.BULK]
+                           / self.material_params[:, slots.RHO0])
         limit = self.material_params[:, slots.EROSION_STRAIN]
         # 0 (a table without the slot set) and the packed "no cap" 1e30 mean no erosion
         self._erosion = np.where((limit > 0.0) & (limit < 1e29), limit, np.inf)
@@ -290,6 +293,7 @@ class Solver:
         x, h, body = self._gather(p, ("x", "h", "body"))
         self.neighbours = NeighbourList(len(p), *build_neighbours(x, h, len(p), self._skin))
         self._slots = equations.contact_slots(self.neighbours, body)
+        self._near = np.flatnonzero(self._slots >= 0)
         self._x_build = p.x.copy()
         self._n = len(p)
         self.rebuilds += 1
@@ -313,7 +317,7 @@ class Solver:
 
         The halo is refreshed on every call (collective on a decomposed run).
         """
-        halo = self.domain.halo_rows(p)
+        halo = self.domain.halo_rows(p, names)
         if self.ghosts is not None and len(self.ghosts):
             return self.ghosts.extend(p, names, halo)
         if halo is None:
@@ -360,7 +364,7 @@ class Solver:
         (second order in dt).
         """
         t0 = time.perf_counter()
-        source = p if v is None else _WithVelocity(p, v)
+        source = p if v is None else _WithArrays(p, v=v)
         extra = {equations.AV_BULK: ("q_bulk", "strain_rate"),
                  equations.AV_BALSARA: ("balsara",)}.get(self._av, ())
         f, (pressure, S, *visc) = self._pair_arrays(source, ("pressure", "S", *extra))
@@ -375,8 +379,11 @@ class Solver:
             visc = _NO_VISC
         accel, diss, av = equations.momentum_rate(self.neighbours, f, sigma, R, visc, rate,
                                                   self._momentum, self._kid, equations.n_chunks())
-        a_c, heat_c, spring = contact.contact_rate(self.neighbours, f, self._contact,
-                                                   equations.n_chunks())
+        if self._colour:
+            a_c, heat_c, spring = self._colour_contact(source, f)
+        else:
+            a_c, heat_c, spring = contact.contact_rate(self.neighbours, f, self._contact,
+                                                       equations.n_chunks())
         accel += a_c
         if self.wall is not None:
             a_w, heat_w = wall.wall_rate(f.x, f.v, f.m, f.h, f.sound_speed, len(p), self.wall)
@@ -384,6 +391,23 @@ class Solver:
             heat_c = heat_c + heat_w
         self.timings["forces"] += time.perf_counter() - t0
         return ForceRates(accel, diss, av, heat_c, float(spring.sum()))
+
+    def _colour_contact(self, p, f: PairArrays, accelerations: bool = True):
+        """The colour law's (accel, heat, spring energy per row) (:mod:`.contact`).
+
+        Each owned row's load comes from its colour sums; the ghosts' loads are gathered from
+        their owners (one more halo exchange) before the force loop. ``accelerations=False``
+        skips both (the spring energy alone).
+        """
+        nchunk = equations.n_chunks()
+        load, heat, spring = contact.colour_load(self.neighbours, f, self._contact, self._near,
+                                                 self._slots, self._c0[p.mat], nchunk)
+        if not accelerations:
+            return None, heat, spring
+        (loads,) = self._gather(_WithArrays(p, contact_load=load), ("contact_load",))
+        accel = contact.colour_rate(self.neighbours, f, self._contact, self._near, self._slots,
+                                    loads, nchunk)
+        return accel, heat, spring
 
     # -- step ----------------------------------------------------------------------------------
     def stable_dt(self, p: Particles) -> float:
@@ -504,6 +528,8 @@ class Solver:
         """Energy stored in the contact springs of this process's particles now [J]."""
         self._require_initialised(p)
         f, _ = self._pair_arrays(p)
+        if self._colour:
+            return float(self._colour_contact(p, f, accelerations=False)[2].sum())
         return float(contact.contact_energy(self.neighbours, f, self._contact))
 
     def _spring_energy_now(self, p: Particles) -> float:

@@ -7,7 +7,7 @@ from dataclasses import dataclass
 #: kernels this solver implements (see :mod:`solver.sph.kernels` for the choice)
 KERNELS = ("cubic_spline", "wendland_c2")
 #: directions a contact pair can push along (:mod:`solver.sph.contact`)
-CONTACT_NORMALS = ("surface", "centres")
+CONTACT_NORMALS = ("surface", "centres", "colour")
 #: artificial-viscosity forms (see :mod:`solver.sph.equations` and docs/numerics.md)
 AV_FORMS = ("bulk", "monaghan", "balsara")
 
@@ -72,14 +72,17 @@ class SPHParameters:
         Fraction of critical damping of a contact pair, applied only while it approaches
         (0.1); the dissipated work heats both particles, so the energy budget stays closed.
     contact_normal : str
-        Direction of the contact force: ``"surface"`` (default), the normal of the two bodies'
-        surfaces (from the gradient of each body's colour function, smooth at particle scale,
-        so that the contact is frictionless); ``"centres"``, the line of centres of the pair
-        (the earlier law: its particle-scale roughness acts as friction). docs/numerics_failure.md.
+        The contact law (:mod:`solver.sph.contact`; docs/numerics.md has the measurements):
+        ``"colour"`` (default), a penalty on each particle's colour of the other bodies, a
+        function of the positions alone (frictionless, and conservative to the time
+        integration's error); ``"surface"``, pair springs along the normal of the two bodies'
+        surfaces (frictionless, but its thresholds and turning normals do work that no particle
+        books); ``"centres"``, pair springs along the line of centres (the earliest law: its
+        particle-scale roughness acts as friction).
     contact_friction : float
         Coulomb friction coefficient mu of the contact (0, frictionless, default): a tangential
         force opposing the tangential slip, at most mu times the normal force (a stated input,
-        never a by-product of the discretisation).
+        never a by-product of the discretisation); with the pair-spring laws only.
     crack_opening : bool
         Pairs across failed material carry no force while they open in tension, and drop out of
         the velocity gradient (True, default): cracks open. False: failed particles interact as
@@ -102,7 +105,7 @@ class SPHParameters:
     contact_distance: float = 1.0
     contact_stiffness: float = 0.5
     contact_damping: float = 0.1
-    contact_normal: str = "surface"
+    contact_normal: str = "colour"
     contact_friction: float = 0.0
     crack_opening: bool = True
     source: str = (
@@ -132,5 +135,8 @@ class SPHParameters:
                      "balsara_eps"):
             if getattr(self, name) < 0:
                 raise ValueError(f"{name} must be non-negative, got {getattr(self, name)}")
+        if self.contact_normal == "colour" and self.contact_friction > 0:
+            raise ValueError("contact_friction is not offered with contact_normal 'colour' "
+                             "(a frictionless law); use 'surface' for a friction coefficient")
         if self.cfl > 1:
             raise ValueError(f"cfl must be at most 1, got {self.cfl}")

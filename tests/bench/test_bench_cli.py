@@ -28,7 +28,7 @@ def test_bench_json_is_consistent():
     assert r["cold_compile_s"] is None
     assert r["pairs"] > r["particles"] and r["ns_per_pair"] > 0
     assert r["peak_rss_bytes"] > 0 and r["bytes_per_particle"] > 0
-    assert r["physics"]["av"] == "bulk" and r["physics"]["contact_normal"] == "surface"
+    assert r["physics"]["av"] == "bulk" and r["physics"]["contact_normal"] == "colour"
 
 
 def test_bench_bad_arguments_exit_2():

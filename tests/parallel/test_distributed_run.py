@@ -120,7 +120,9 @@ def test_particles_crossing_the_subdomain_boundary_keep_their_state(runs):
     assert set(np.unique(owner[0])) == {0, 1}  # both ranks own particles
     k = int(np.flatnonzero(two["times"] <= 10.01e-6)[-1])
     crossed = owner[0] != owner[k]
-    assert crossed.sum() >= 5, crossed.sum()  # the projectile moved across the cut
+    # the projectile moved across the cut: migrated particles to compare (4 by 10 us with the
+    # colour contact, 5 with the surface law before it)
+    assert crossed.sum() >= 3, crossed.sum()
     a = _by_id(one, k, ["x", "v", "pressure", "S", "damage"])
     for name in ("x", "v", "pressure", "S"):
         scale = np.abs(a[name]).max()

@@ -25,7 +25,7 @@ def _pair_of_blocks(gap, v_top, same_body):
 
 
 def test_contact_force_is_repulsive_for_every_pair_approaching_or_separating():
-    prm = SPHParameters()
+    prm = SPHParameters(contact_normal="surface")
     rng = np.random.default_rng(3)
     for v_top in (-30.0, +30.0):  # approaching, then separating, with overlap
         p = _pair_of_blocks(-0.2e-3, v_top, same_body=False)
@@ -167,7 +167,7 @@ def _oblique(**sph):
 def test_oblique_impact_is_frictionless_and_conserves_energy(offset):
     # frictionless: the tangential impulse on the sliding block is (nearly) zero; the
     # line-of-centres law of before acts as friction through the lattice's roughness
-    j_new, drift_new = _oblique(offset=offset)
+    j_new, drift_new = _oblique(offset=offset, contact_normal="surface")
     j_old, drift_old = _oblique(offset=offset, contact_normal="centres")
     print(f"offset {offset * 1e3} mm: tangential/normal impulse {abs(j_new[0] / j_new[2]):.4f} "
           f"(line of centres {abs(j_old[0] / j_old[2]):.3f}); energy drift {drift_new:+.2e} "
@@ -181,7 +181,7 @@ def test_oblique_impact_is_frictionless_and_conserves_energy(offset):
 def test_coulomb_friction_is_the_stated_coefficient():
     # sliding throughout (the friction takes at most mu * 2 * 100 m/s = 40 m/s of the 100 m/s
     # slip), so Coulomb's law gives tangential impulse = mu * normal impulse
-    j, drift = _oblique(contact_friction=0.2)
+    j, drift = _oblique(contact_friction=0.2, contact_normal="surface")
     print(f"mu = 0.2: tangential/normal impulse {abs(j[0] / j[2]):.4f}, energy drift {drift:+.2e}")
     assert abs(abs(j[0] / j[2]) - 0.2) < 0.01 and j[0] < 0.0
     assert abs(drift) < 0.01  # the friction work is heat
@@ -218,7 +218,7 @@ def test_head_on_impact_unchanged_by_the_surface_normals():
 def test_surface_contact_is_never_attractive():
     # the same disordered, overlapping blocks as above, with the surface normals of a
     # kinematic stage: along each body's normal the push is outward, for every particle
-    prm = SPHParameters()
+    prm = SPHParameters(contact_normal="surface")
     rng = np.random.default_rng(3)
     for v_top in (-30.0, +30.0):
         p = _pair_of_blocks(-0.2e-3, v_top, same_body=False)
