@@ -365,28 +365,35 @@ def contact_energy(pairs, f, prm):
 # --- the colour law (module docstring, ``contact_normal = "colour"``) ---------------------------
 @njit(cache=True, inline="always", error_model="numpy")
 def _colour_pair(i, j, f, prm):
-    """(x_i - x_j (3), (1/r) dW/dr, W) of a pair of different bodies, or W = 0 out of reach."""
-    x = f.x
+    """(x_i - x_j (3), (1/r) dW/dr, W) of a pair that the colour law sums.
+
+    W = 0 (and nothing else computed) for a pair of one body or with an eroded particle; W is
+    also 0 out of reach.
+    """
+    if f.body[j] == f.body[i] or (f.state[i] | f.state[j]) & ERODED:
+        return 0.0, 0.0, 0.0, 0.0, 0.0
+    x, h = f.x, f.h
     d0 = x[i, 0] - x[j, 0]
     d1 = x[i, 1] - x[j, 1]
     d2 = x[i, 2] - x[j, 2]
     r = math.sqrt(d0 * d0 + d1 * d1 + d2 * d2)
-    hij = 0.5 * (f.h[i] + f.h[j])
+    hij = 0.5 * (h[i] + h[j])
     g, w = kernel_pair(r, 1.0 / hij, prm.kernel)
     return d0, d1, d2, g, SIGMA[prm.kernel] / (hij * hij * hij) * w
 
 
 @njit(cache=True, parallel=True, error_model="numpy")
-def colour_load(pairs, f, prm, rows, slot, c0, nchunk=1):
+def colour_load(pairs, f, prm, rows, slot, mat, c0, nchunk=1):
     """Each owned row's colour penalty: (load P_i + D_i [J/kg], damping heat [W/kg], energy [J]).
 
     ``rows`` the owned rows with a neighbour of another body (``slot[rows[a]] == a``, the
-    compact slots of :func:`.equations.contact_slots`), ``c0`` (n_owned,) each row's reference
-    sound speed. The colour and its rate sum over every pair of the half list (a ghost partner
-    counts for the owned end only: its own sum is its owner's). Rows outside ``rows`` get 0.
+    compact slots of :func:`.equations.contact_slots`), ``mat`` (n_owned,) each row's material
+    and ``c0`` each material's reference sound speed. The colour and its rate sum over every
+    pair of the half list (a ghost partner counts for the owned end only: its own sum is its
+    owner's). Rows outside ``rows`` get 0.
     """
     n_owned, offsets, indices = pairs
-    body, state, v, h = f.body, f.state, f.v, f.h
+    v, h = f.v, f.h
     n_near = rows.shape[0]
     buf = np.zeros((nchunk, n_near, 2))
     vol = 1.0 / (prm.h_factor * prm.h_factor * prm.h_factor)
@@ -396,8 +403,6 @@ def colour_load(pairs, f, prm, rows, slot, c0, nchunk=1):
             i = rows[a]
             for k in range(offsets[i], offsets[i + 1]):
                 j = indices[k]
-                if body[j] == body[i] or (state[i] | state[j]) & ERODED:
-                    continue
                 d0, d1, d2, g, w = _colour_pair(i, j, f, prm)
                 if w == 0.0:
                     continue
@@ -426,7 +431,8 @@ def colour_load(pairs, f, prm, rows, slot, c0, nchunk=1):
         if s <= 0.0:
             continue
         i = rows[a]
-        stiff = prm.stiffness * c0[i] * c0[i] / (
+        c = c0[mat[i]]
+        stiff = prm.stiffness * c * c / (
             4.0 * (prm.colour_slope * prm.distance) ** 2)
         load[i] = stiff * s
         energy[i] = 0.5 * f.m[i] * stiff * s * s
@@ -446,7 +452,7 @@ def colour_rate(pairs, f, prm, rows, slot, load, nchunk=1):
     ``rows`` and ``slot`` as :func:`colour_load`'s.
     """
     n_owned, offsets, indices = pairs
-    body, state, m, h = f.body, f.state, f.m, f.h
+    m, h = f.m, f.h
     n_near = rows.shape[0]
     buf = np.zeros((nchunk, n_near, 3))
     vol = 1.0 / (prm.h_factor * prm.h_factor * prm.h_factor)
@@ -456,8 +462,6 @@ def colour_rate(pairs, f, prm, rows, slot, load, nchunk=1):
             i = rows[a]
             for k in range(offsets[i], offsets[i + 1]):
                 j = indices[k]
-                if body[j] == body[i] or (state[i] | state[j]) & ERODED:
-                    continue
                 if load[i] == 0.0 and load[j] == 0.0:
                     continue
                 d0, d1, d2, g, w = _colour_pair(i, j, f, prm)

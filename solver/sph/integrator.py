@@ -401,7 +401,7 @@ class Solver:
         """
         nchunk = equations.n_chunks()
         load, heat, spring = contact.colour_load(self.neighbours, f, self._contact, self._near,
-                                                 self._slots, self._c0[p.mat], nchunk)
+                                                 self._slots, p.mat, self._c0, nchunk)
         if not accelerations:
             return None, heat, spring
         (loads,) = self._gather(_WithArrays(p, contact_load=load), ("contact_load",))

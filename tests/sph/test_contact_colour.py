@@ -40,8 +40,8 @@ def _contact(p, **sph):
     slot = contact_slots(pairs, p.body)
     rows = np.flatnonzero(slot >= 0)
     f = pair_arrays(p)
-    c0 = np.full(len(p), C0)
-    load, heat, energy = colour_load(pairs, f, prm, rows, slot, c0, 3)
+    mat = np.zeros(len(p), np.int32)  # one material, of reference sound speed C0
+    load, heat, energy = colour_load(pairs, f, prm, rows, slot, mat, np.array([C0]), 3)
     accel = colour_rate(pairs, f, prm, rows, slot, load, 3)
     return load, heat, energy, accel
 
