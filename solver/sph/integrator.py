@@ -202,6 +202,7 @@ class Solver:
         self.ids = None
         self.neighbours = None
         self._slots = None
+        self._normal_slots = None
         self._n = -1  # particles at the last build (-1: not initialised)
         self._x_build = None
         self._div_v = None
@@ -294,6 +295,9 @@ class Solver:
         self.neighbours = NeighbourList(len(p), *build_neighbours(x, h, len(p), self._skin))
         self._slots = equations.contact_slots(self.neighbours, body)
         self._near = np.flatnonzero(self._slots >= 0)
+        # only the surface law reads the normals and their flatness: no slots, no colour sums
+        self._normal_slots = (self._slots if self._contact.surface
+                              else np.full(len(p), -1, np.int32))
         self._x_build = p.x.copy()
         self._n = len(p)
         self.rebuilds += 1
@@ -336,7 +340,8 @@ class Solver:
         """Velocity gradient, strain rate, spin and density rate of the current state.
 
         Also sets ``p.normal``, ``p.flatness`` (of the particles with a neighbour of another
-        body; 0 elsewhere) and ``p.crack`` (:func:`.equations.kinematics`,
+        body, under the surface contact law, the one that reads them; 0 elsewhere) and
+        ``p.crack`` (:func:`.equations.kinematics`,
         :func:`.equations.unit_normals`) for the stages that follow.
         """
         t0 = time.perf_counter()
@@ -348,8 +353,8 @@ class Solver:
             B = np.zeros((0, 3, 3))
         cracks = bool(np.any(f.state & (OPEN | ERODED)))
         L, KG, C = equations.kinematics(pairs, f, B, self.params.use_correction, self._kid,
-                                        equations.n_chunks(), self._slots, cracks)
-        p.normal, p.flatness, p.crack = equations.unit_normals(KG, self._slots, C, p.h)
+                                        equations.n_chunks(), self._normal_slots, cracks)
+        p.normal, p.flatness, p.crack = equations.unit_normals(KG, self._normal_slots, C, p.h)
         D, W = equations.strain_rate_and_spin(L)
         rho_dot = equations.continuity_rate(p.rho, L)
         self.timings["forces"] += time.perf_counter() - t0
