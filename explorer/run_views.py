@@ -28,7 +28,10 @@ from explorer.launcher import LaunchRequest, RunProcess, build_command, max_rank
 from explorer.render import RunRenderer, snapshot_png, write_movie
 from explorer.scene_panes import ScenePane
 from explorer.scenes import VIEWS, view_note
+from solver.config import Resolution
 
+#: the run form's spacing: the solver's default, the coarsest converged one (mm)
+DEFAULT_SPACING_MM = round(Resolution().spacing * 1e3, 9)
 #: candidate series columns of the projectile velocity (m/s), first found wins
 VELOCITY_COLUMNS = ("v_proj", "projectile_velocity", "v_projectile", "velocity")
 #: series columns that are not energies
@@ -163,7 +166,8 @@ class RunForm(pn.viewable.Viewer):
         self.h1 = pn.widgets.FloatInput(label="h1 (mm)", value=3.0, step=0.5, width=95)
         self.h2 = pn.widgets.FloatInput(label="h2 (mm)", value=7.0, step=0.5, width=95)
         self.v0 = pn.widgets.FloatInput(label="V0 (m/s)", value=675.0, step=25.0, width=95)
-        self.spacing = pn.widgets.FloatInput(label="spacing (mm)", value=1.0, step=0.1, width=95)
+        self.spacing = pn.widgets.FloatInput(label="spacing (mm)", value=DEFAULT_SPACING_MM,
+                                             step=0.05, width=95)
         self.ranks = pn.widgets.IntInput(label="ranks", value=1, start=1, end=max_ranks(),
                                          width=95)
         self.plate = pn.widgets.FloatInput(label="plate side (mm)", value=100.0, step=10.0,

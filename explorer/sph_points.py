@@ -1,7 +1,7 @@
 """SPH results beside the analytical models.
 
-The committed sweep, its resolution uncertainty, the momentum bound on V_r, the cone radius
-nearest to a chosen speed.
+The committed sweep, its resolution uncertainty, the cone radius nearest to a chosen speed (the
+momentum bound on V_r drawn beside them: :func:`solver.results.momentum_bound_curves`).
 
 No Panel here. A *point* is a dict at edge units: ``name``, ``source`` ("sweep" or "run"),
 ``h1_mm``, ``h2_mm``, ``v0`` (m/s), ``spacing_mm`` (mm, or None), ``status`` and any of ``v_r``
@@ -121,29 +121,6 @@ def half_width(table: dict, quantity: str, spacing_mm: float | None) -> float | 
         if q == quantity and abs(spacing - spacing_mm) <= SPACING_TOLERANCE_MM:
             return value
     return None
-
-
-def momentum_bounds(target, projectile, v0) -> dict[str, np.ndarray]:
-    """The momentum bound on V_r (m/s) at impact speeds ``v0`` (m/s), two plugs.
-
-    ``V0 M_p / (M_p + m_plug)`` (:func:`solver.results.momentum_bound`) for a plug of the
-    projectile's radius through the backing alone (``"backing_plug"``) and through ceramic
-    and backing (``"stack_plug"``), as in the run summaries' ``v_r_bound_*`` (flat nose).
-
-    Parameters
-    ----------
-    target, projectile
-        :class:`solver.analytic.Target` and :class:`~solver.analytic.Projectile` (SI).
-    v0 : array_like
-        Impact speeds (m/s).
-    """
-    from solver.results import momentum_bound, plug_mass
-
-    backing = [(target.backing.thickness, target.backing.density)]
-    stack = [(target.ceramic.thickness, target.ceramic.density), *backing]
-    v0 = np.asarray(v0, dtype=float)
-    return {name: v0 * momentum_bound(1.0, projectile.mass, plug_mass(projectile.radius, layers))
-            for name, layers in (("backing_plug", backing), ("stack_plug", stack))}
 
 
 def nearest_cone(points, v0: float, tol: float) -> dict | None:

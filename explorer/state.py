@@ -103,7 +103,7 @@ class AnalyticalResult:
         on ``v0_grid``.
     v_r_bounds : dict
         The momentum bound on V_r (m/s) on ``v0_grid``: ``"backing_plug"``, ``"stack_plug"``
-        (:func:`explorer.sph_points.momentum_bounds`).
+        (:func:`solver.results.momentum_bound_curves`).
     sweep_h1_mm, sweep_h2_mm : ndarray
         Ceramic and backing thickness of the design sweep (mm).
     sweep_v_bl : dict
@@ -359,7 +359,7 @@ class AnalyticalState:
     # ------------------------------------------------------------------------------- results
     def compute(self) -> AnalyticalResult:
         """Evaluate the shown models for the current inputs (the sweep cached; ~ms)."""
-        from explorer.sph_points import momentum_bounds
+        from solver.results import momentum_bound_curves
 
         target, proj = self.target(), self.projectile()
         grid = self.v0_grid()
@@ -381,7 +381,7 @@ class AnalyticalState:
             readouts=readouts,
             v0_grid=grid,
             curves=curves,
-            v_r_bounds=momentum_bounds(target, proj, grid),
+            v_r_bounds=momentum_bound_curves(target, proj, grid),
             sweep_h1_mm=np.asarray(sweep.h1, dtype=float) * 1e3,
             sweep_h2_mm=np.asarray(sweep.h2, dtype=float) * 1e3,
             sweep_v_bl={m: np.asarray(sweep.v_bl[m], dtype=float) for m in models},

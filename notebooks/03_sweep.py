@@ -23,7 +23,8 @@
 # (`solver.fitting`: `V_r = a (V0^p - V_bl^p)^(1/p)`).
 #
 # `docs/data/sweep_summary.csv` is the full 16-case sweep (h1/h2 = 3/7 and 6/4 mm, the paper's
-# eight speeds, 1 mm spacing, quarter model of a 50 mm plate); `python -m solver report` writes
+# eight speeds, 0.75 mm spacing, the coarsest converged one, quarter model of a 50 mm plate;
+# `sweep_1mm/` holds the same cases at 1 mm); `python -m solver report` writes
 # the same tables to `docs/results.md`.
 
 # %%
@@ -68,8 +69,31 @@ for g in groups:
     fig = report.figure_group(g, "v_r")
 
 # %% [markdown]
-# **Reading the numbers.** The tables are recomputed from the CSV, so what
-# they say depends on the committed data: at the sweep's 1 mm spacing the 3/7 mm, 675 m/s V_r is
-# 16 m/s (5 %) from its 0.5 mm value (the resolution study, `docs/data/convergence.csv`, made by
-# `python -m solver convergence`; converged to about 1 % from 0.6 mm). The paper's SPH used
-# ABAQUS with a 0.6 mm critical zone; our numbers are compared with it, not tuned to it.
+# ## Where our SPH and the paper's differ: momentum
+#
+# A plug punched out of the target moves at least as fast as the projectile, so momentum bounds
+# V_r from above and the absorbed energy from below (`solver.results.momentum_bound`).
+
+# %%
+display(Markdown(report.momentum_section(groups)))
+
+# %% [markdown]
+# **Reading the numbers.** The tables are recomputed from the CSVs, so what they say depends on
+# the committed data; the resolution study (`docs/data/convergence.csv`, made by
+# `python -m solver convergence`) says how far the sweep's spacing is from the finer ones. The
+# paper's SPH used ABAQUS with a 0.6 mm critical zone; our numbers are compared with it, not
+# tuned to it.
+
+# %%
+import numpy as np
+
+from explorer.sph_points import half_width, read_uncertainty
+
+conv = [r for r in sweep.read_summary(DATA / "convergence_runs.csv")
+        if r["v_r"] is not None and np.isfinite(r["v_r"])]
+bars, _ = read_uncertainty(DATA / "resolution_uncertainty.csv")
+for r in sorted(conv, key=lambda r: -r["spacing_mm"]):
+    w = half_width(bars, "v_r", r["spacing_mm"])
+    print(f"{r['case']}: V_r {r['v_r']:.1f} m/s"
+          + (f" +- {w:.1f} (the largest distance to a finer spacing)" if w is not None else
+             " (the finest: the reference)"))

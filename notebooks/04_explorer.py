@@ -62,8 +62,8 @@ view.state.result.sweep_optimum  # model -> (h1 mm, h2 mm, V_bl m/s)
 # shown (green diamonds), with the momentum bound on V_r and the measured cone on the section;
 # the model variants (here `consistent` and `sph-calibrated`, the cone law fitted to the SPH cone
 # radii, `docs/cone_law.md`) and the momentum form of Recht-Ipson can be switched on. The error
-# bars are the resolution study's (`docs/data/resolution_uncertainty.csv`: |V_r(dx) - V_r(0.5 mm)|,
-# about 16 m/s at the sweep's 1 mm).
+# bars are the resolution study's (`docs/data/resolution_uncertainty.csv`: the largest
+# |V_r(dx) - V_r(dx')| over the finer spacings dx' < dx, at the sweep's spacing).
 
 # %%
 view.set_inputs(variants=("consistent", "sph-calibrated"), momentum=True)

@@ -21,7 +21,8 @@ A case file has four tables and an optional fifth (all keys optional, defaults i
     [[target.layers]]  one table per layer, strike face first: material, thickness_mm,
                    bonded [true: one SPH body with the layer above; false: a separate body in
                    contact with it; the first layer is always bonded]
-    [resolution]   spacing_mm [1.0], h_factor [1.3, the SPH core's default]
+    [resolution]   spacing_mm [0.75, the coarsest converged spacing], h_factor [1.3, the SPH
+                   core's default]
     [run]          end_us [100.0], output_us [2.0], quarter [false], stop_when_settled [true]
     [sph]          numerical parameters of :class:`solver.sph.SPHParameters` (cfl, alpha,
                    beta, ...; the smoothing factor is ``resolution.h_factor``)
@@ -285,13 +286,15 @@ class Resolution:
     Attributes
     ----------
     spacing : float
-        Lattice spacing dx (m).
+        Lattice spacing dx (m). The default, 0.75 mm, is the coarsest spacing of the resolution
+        study (``docs/data/convergence.csv``: 3/7 mm at 675 m/s, V_r within 2.8 % of 0.6 mm
+        and 0.3 % of 0.5 mm; 1 mm is 13.5 % off) whose V_r moves by less than 5 % per step.
     h_factor : float
         Smoothing length over spacing, h = h_factor * dx (by default the SPH core's,
         :attr:`solver.sph.SPHParameters.h_factor`).
     """
 
-    spacing: float = 1.0 * MM
+    spacing: float = 0.75 * MM
     h_factor: float = SPHParameters.h_factor
 
     @property

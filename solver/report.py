@@ -10,6 +10,7 @@ with:
   absorbed energy (tables 6-7) of our SPH beside the paper's SPH and both analytical models, with
   difference columns and their max and mean absolute values;
 - the measured cone radius beside both models';
+- our SPH and the paper's SPH beside the momentum bound on V_r (and on the absorbed energy);
 - Recht-Ipson curves fitted to our SPH points (:mod:`solver.fitting`);
 - the resolution study (the paper's table 3), if given;
 - the figures, as PNG files in ``docs/figures/``.
@@ -213,6 +214,72 @@ def fit_section(groups: Sequence[Group]) -> str:
                            "Florence V_bl (m/s)"], rows)
 
 
+def momentum_section(groups: Sequence[Group]) -> str:
+    """Our SPH and the paper's SPH beside the momentum bound on V_r, as Markdown.
+
+    The bound ``V0 M_p / (M_p + m_plug)`` (:func:`solver.results.momentum_bound_curves`, the
+    paper's projectile and layer densities) for a plug of the projectile's radius through the
+    whole stack and through the backing alone; a V_r above the stack bound needs plug mass that
+    has vanished. The same bound on the absorbed energy: the projectile loses at least
+    ``M_p V0^2 / 2 (1 - (M_p / (M_p + m_plug))^2)``, the plug's share of a perfectly inelastic
+    collision.
+    """
+    from solver.analytic import paper_projectile, paper_target
+    from solver.results import momentum_bound_curves
+
+    projectile = paper_projectile()
+    rows, counts = [], {"paper": [0, 0, 0.0], "ours": [0, 0, 0.0]}
+    ratios: dict[str, list[float]] = {"paper": [], "ours": []}
+    for g in groups:
+        v0 = g.column("v0")
+        bounds = momentum_bound_curves(paper_target(g.h1_mm, g.h2_mm), projectile, v0)
+        stack, backing = bounds["stack_plug"], bounds["backing_plug"]
+        e_min = 0.5 * projectile.mass * (v0**2 - stack**2)
+        for name, v_r, e_abs in (("paper", g.column("v_r_sph_paper"),
+                                  g.column("e_abs_sph_paper_j")),
+                                 ("ours", g.compared_v_r(), g.column("e_abs_j"))):
+            ok = np.isfinite(v_r)
+            over = v_r[ok] - stack[ok]
+            counts[name][0] += int(np.sum(over > 0))
+            counts[name][1] += int(ok.sum())
+            counts[name][2] = max(counts[name][2], float(over.max(initial=0.0)))
+            ratios[name].extend((e_abs / e_min)[ok & (v_r > 0) & np.isfinite(e_abs)])
+        for i in range(len(v0)):
+            rows.append([f"{g.h1_mm:g}/{g.h2_mm:g}", _f(v0[i], ".0f"), _f(stack[i]),
+                         _f(backing[i]), _f(g.column("v_r_sph_paper")[i]),
+                         _f(g.column("v_r")[i]), _f(e_min[i], ".0f"),
+                         _f(g.column("e_abs_sph_paper_j")[i], ".0f"),
+                         _f(g.column("e_abs_j")[i], ".0f")])
+    table = markdown_table(
+        ["h1/h2 (mm)", "V0 (m/s)", "bound, SiC+Al plug", "bound, Al plug", "paper SPH V_r",
+         "our V_r", "E_abs at least (J)", "paper E_abs (J)", "our E_abs (J)"], rows)
+    paper_n, paper_of, paper_max = counts["paper"]
+    ours_n, ours_of, ours_max = counts["ours"]
+    return (
+        "A flat-nosed projectile that punches a plug out of a clamped target pushes the plug at "
+        "least as fast as itself, so momentum bounds its residual velocity, "
+        "`V_r <= V0 M_p / (M_p + m_plug)`, with `m_plug` the target material in the "
+        "projectile's footprint (`solver.results`), and with it the absorbed energy from below "
+        f"(M_p = {projectile.mass * 1e3:.2f} g). The paper's SPH V_r lies above the bound of the "
+        f"SiC+Al plug at {paper_n} of its {paper_of} speeds (by up to {paper_max:.1f} m/s), and "
+        "its absorbed energies below the least the plug's momentum takes: its projectile passes "
+        "as if the plug's mass had gone, which element deletion does. Our SPH: "
+        f"{ours_n} of {ours_of} points above the bound"
+        + (f" (by up to {ours_max:.1f} m/s)" if ours_n else "")
+        + ". The bound covers only part of the distance between our V_r and the paper's "
+        f"(the paper's excess over it is at most {paper_max:.1f} m/s); the rest is energy our "
+        "target takes beyond the plug's share: over the perforating points the absorbed energy "
+        f"is {_span(ratios['ours'])} times that least value in our SPH and "
+        f"{_span(ratios['paper'])} times it in the paper's.\n\n" + table)
+
+
+def _span(values) -> str:
+    """``a-b`` of finite values (2 decimals), '-' when there are none."""
+    v = np.asarray(values, dtype=float)
+    v = v[np.isfinite(v)]
+    return "-" if v.size == 0 else f"{v.min():.2f}-{v.max():.2f}"
+
+
 def convergence_section(table: list[dict]) -> str:
     """The resolution study (paper table 3) as Markdown."""
     from solver.paper import paper_table
@@ -414,6 +481,8 @@ def write_report(source: str | Path, out: str | Path = "docs/results.md",
             plt.close(fig)
             what = "Residual velocity" if kind == "v_r" else "Absorbed energy"
             md += ["", f"![{what}, {g.label}]({_relative(png, out.parent)})"]
+
+    md += ["", "## Where our SPH and the paper's differ: momentum", "", momentum_section(groups)]
 
     md += ["", "## Recht-Ipson fits to our SPH points", "",
            "`V_r = a (V0^p - V_bl^p)^(1/p)` above V_bl, 0 below (`solver.fitting`; stopped and "

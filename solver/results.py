@@ -265,6 +265,27 @@ def momentum_bound(v0: float, projectile_mass: float, plug: float) -> float:
     return float(v0) * projectile_mass / (projectile_mass + plug)
 
 
+def momentum_bound_curves(target, projectile, v0) -> dict[str, np.ndarray]:
+    """The momentum bound on V_r (m/s) at impact speeds ``v0`` (m/s), two plugs.
+
+    ``V0 M_p / (M_p + m_plug)`` (:func:`momentum_bound`) for a plug of the
+    projectile's radius through the backing alone (``"backing_plug"``) and through ceramic
+    and backing (``"stack_plug"``), as in the run summaries' ``v_r_bound_*`` (flat nose).
+
+    Parameters
+    ----------
+    target, projectile
+        :class:`solver.analytic.Target` and :class:`~solver.analytic.Projectile` (SI).
+    v0 : array_like
+        Impact speeds (m/s).
+    """
+    backing = [(target.backing.thickness, target.backing.density)]
+    stack = [(target.ceramic.thickness, target.ceramic.density), *backing]
+    v0 = np.asarray(v0, dtype=float)
+    return {name: v0 * momentum_bound(1.0, projectile.mass, plug_mass(projectile.radius, layers))
+            for name, layers in (("backing_plug", backing), ("stack_plug", stack))}
+
+
 def total_energy(series: Mapping[str, Sequence[float]], components: Sequence[str]) -> np.ndarray:
     """The sum of the named energy series (J), e.g. kinetic + internal."""
     if not components:

@@ -30,13 +30,28 @@ def add_parser(sub) -> None:
     p.add_argument("--json", action="store_true")
 
 
+#: the benchmark's spacing when none is given (mm): fixed, not the run default, so that the
+#: throughput of one version compares with the numbers recorded for earlier ones
+BENCH_SPACING_MM = 1.0
+
+
+def bench_case(args: argparse.Namespace):
+    """The benchmarked case: the flags' and case file's, at :data:`BENCH_SPACING_MM`.
+
+    A spacing flag or a case file keeps its own spacing.
+    """
+    if args.spacing_mm is None and args.case is None:
+        args = argparse.Namespace(**{**vars(args), "spacing_mm": BENCH_SPACING_MM})
+    return case_from_args(args)
+
+
 def run(args: argparse.Namespace) -> int:
     """Benchmark and print."""
     from solver.bench import cold_compile_seconds, run_bench
 
     if args.steps < 1 or args.repeat < 1 or args.warm < 0:
         raise UsageError("--steps and --repeat must be >= 1, --warm >= 0")
-    case = case_from_args(args)
+    case = bench_case(args)
     result = run_bench(case, args.steps, args.warm, args.repeat)
     cold = None
     if not args.no_compile:  # the same case, from its TOML, in a fresh interpreter

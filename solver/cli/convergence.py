@@ -126,28 +126,30 @@ def read_table(path: str | Path) -> list[dict]:
 
 
 def uncertainty_table(rows: list[dict]) -> list[dict]:
-    """Half-widths |Q(dx) - Q(finest)| of each quantity at each coarser spacing of the study.
+    """Half-widths max |Q(dx) - Q(dx')| over every finer spacing dx' < dx of the study.
 
-    ``rows`` are the runs' summary rows (the sweep format); only runs with a finite value count,
-    and the finest such spacing is the reference (it gets no row: its own error is unknown).
+    The distance to the finest run alone can be small by chance where the values oscillate
+    with refinement (3/7 mm at 675 m/s: 283.9 / 291.8 / 284.7 m/s at 0.75 / 0.6 / 0.5 mm would
+    give 0.75 mm an error bar of 0.8 m/s beside a 7.9 m/s step to 0.6 mm), so the bar is the
+    largest distance to any finer spacing. ``rows`` are the runs' summary rows (the sweep
+    format); only runs with a finite value count, and the finest such spacing gets no row (its
+    own error is unknown).
     """
     out = []
     for quantity in UNCERTAIN_QUANTITIES:
-        done = [r for r in rows if math.isfinite(r.get(quantity, math.nan))]
-        if len(done) < 2:
-            continue
-        finest = min(done, key=lambda r: float(r["spacing_mm"]))
-        ref = float(finest[quantity])
-        for r in sorted(done, key=lambda r: -float(r["spacing_mm"])):
-            if r is finest:
-                continue
+        done = sorted((r for r in rows if math.isfinite(r.get(quantity, math.nan))),
+                      key=lambda r: -float(r["spacing_mm"]))
+        for i, r in enumerate(done[:-1]):
+            finer = done[i + 1:]
             out.append({
                 "quantity": quantity,
                 "spacing_mm": float(r["spacing_mm"]),
-                "half_width": abs(float(r[quantity]) - ref),
-                "source": (f"|Q - Q({float(finest['spacing_mm']):g} mm)| of the resolution study "
-                           f"h1/h2 {float(r['h1_mm']):g}/{float(r['h2_mm']):g} mm at "
-                           f"{float(r['v0']):g} m/s (python -m solver convergence)"),
+                "half_width": max(abs(float(r[quantity]) - float(f[quantity])) for f in finer),
+                "source": (f"max |Q - Q(dx')| over the finer spacings "
+                           f"{', '.join(format(float(f['spacing_mm']), 'g') for f in finer)} mm "
+                           f"of the resolution study h1/h2 {float(r['h1_mm']):g}/"
+                           f"{float(r['h2_mm']):g} mm at {float(r['v0']):g} m/s "
+                           f"(python -m solver convergence)"),
             })
     return out
 

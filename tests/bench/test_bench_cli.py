@@ -34,3 +34,17 @@ def test_bench_json_is_consistent():
 def test_bench_bad_arguments_exit_2():
     out = bench("--steps", "0")
     assert out.returncode == 2 and "--steps" in out.stderr
+
+
+def test_bench_case_keeps_1_mm_while_runs_default_to_the_converged_spacing():
+    # the benchmark's numbers compare across versions only on one case: 1 mm, whatever the run
+    # default is (0.75 mm); a given spacing or case file still wins
+    from solver.cli import build_parser
+    from solver.cli.bench import bench_case
+    from solver.config import load_case
+
+    parse = build_parser().parse_args
+    assert bench_case(parse(["bench"])).resolution.spacing == pytest.approx(1e-3)
+    assert load_case(None).resolution.spacing == pytest.approx(0.75e-3)
+    assert bench_case(parse(["bench", "--spacing-mm", "0.6"])).resolution.spacing == \
+        pytest.approx(0.6e-3)

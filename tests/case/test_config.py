@@ -25,7 +25,8 @@ def test_defaults_are_the_papers_case():
     assert c.projectile.nose == "flat"
     assert c.target.h1 + c.target.h2 == pytest.approx(10e-3, rel=1e-15)
     assert c.target.side == pytest.approx(0.1, rel=1e-15)
-    assert c.resolution.h == pytest.approx(1.3e-3, rel=1e-15)
+    # 1.3 x the default spacing, 0.75 mm (the coarsest converged one, docs/data/convergence.csv)
+    assert c.resolution.h == pytest.approx(1.3 * 0.75e-3, rel=1e-15)
 
 
 def test_example_file_is_the_default_case():
@@ -114,15 +115,15 @@ def test_fewer_than_three_particles_across_a_layer():
 
 
 def test_projectile_that_misses_the_plate():
-    # 12.7 mm projectile on a 14 mm plate: the clamped band (2 h = 2.6 mm) leaves a 4.4 mm
-    # free half-width, less than the 6.35 mm radius
+    # 12.7 mm projectile on a 14 mm plate at 1 mm spacing: the clamped band (2 h = 2.6 mm)
+    # leaves a 4.4 mm free half-width, less than the 6.35 mm radius
     with pytest.raises(CaseError, match="misses the free plate") as err:
-        load_case(None, {"plate_mm": 14})
+        load_case(None, {"plate_mm": 14, "spacing_mm": 1.0})
     assert err.value.field == "target.plate_mm"
     # 6.35 + 2.6 = 8.95 mm half-width is the smallest plate that holds it
-    load_case(None, {"plate_mm": 17.95})
+    load_case(None, {"plate_mm": 17.95, "spacing_mm": 1.0})
     with pytest.raises(CaseError):
-        load_case(None, {"plate_mm": 17.85})
+        load_case(None, {"plate_mm": 17.85, "spacing_mm": 1.0})
 
 
 def test_absurd_particle_count_is_refused():

@@ -114,7 +114,7 @@ def test_old_case_tables_read_as_before():
            "resolution": {"spacing_mm": 1.0, "h_factor": 1.3},
            "run": {"end_us": 100.0, "output_us": 2.0, "quarter": False,
                    "stop_when_settled": True}, "sph": {}}
-    assert case_from_tables(old) == load_case()
+    assert case_from_tables(old) == load_case(None, {"spacing_mm": 1.0})
 
 
 @pytest.mark.parametrize(
@@ -356,8 +356,8 @@ def test_run_flags_express_the_general_case(capsys):
         (["--nose", "conical"], "projectile.nose: a conical nose needs"),
         (["--layer", "SiC"], "argument --layer: expected MATERIAL:THICKNESS_MM"),
         (["--layer", "SiC:3:glued"], "argument --layer: a layer is 'bonded'"),
-        (["--layer", "SiC:3", "--layer", "Al6061-T651:7:contact", "--layer", "SiC:0.4"],
-         "target.layers[3].thickness_mm: only 0.4 particles"),
+        (["--layer", "SiC:3", "--layer", "Al6061-T651:7:contact", "--layer", "SiC:0.4",
+          "--spacing-mm", "1"], "target.layers[3].thickness_mm: only 0.4 particles"),
     ],
 )
 def test_run_flags_bad_input_one_line_exit_2(capsys, argv, words):

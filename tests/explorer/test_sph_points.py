@@ -45,16 +45,17 @@ def test_no_uncertainty_file_means_no_error_bars(tmp_path):
 
 
 def test_error_bars_come_from_the_file(tmp_path):
+    (dx,) = {p["spacing_mm"] for p in sp.read_sweep()}  # the committed sweep's one spacing
     path = tmp_path / "resolution_uncertainty.csv"
     path.write_text("quantity,spacing_mm,half_width,source\n"
-                    "v_r,1.0,40.0,test\ncone_radius_mm,0.5,1.5,test\n")
+                    f"v_r,{dx},40.0,test\ncone_radius_mm,0.5,1.5,test\n")
     uncertainty = sp.read_uncertainty(path)
-    assert uncertainty == ({("v_r", 1.0): 40.0, ("cone_radius_mm", 0.5): 1.5}, "")
+    assert uncertainty == ({("v_r", dx): 40.0, ("cone_radius_mm", 0.5): 1.5}, "")
     shown = sp.overlay(sp.read_sweep(), [], uncertainty, 6.0, 4.0, 0.05)
     v_r = shown["v_r"]["sweep"]
     np.testing.assert_allclose(v_r["upper"], np.array(v_r["y"]) + 40.0)
     np.testing.assert_allclose(v_r["lower"], np.array(v_r["y"]) - 40.0)
-    cone = shown["cone_radius_mm"]["sweep"]  # measured at 0.5 mm only, the sweep is at 1 mm
+    cone = shown["cone_radius_mm"]["sweep"]  # measured at 0.5 mm only, not the sweep's
     assert all(math.isnan(v) for v in cone["upper"])
     assert shown["v_r"]["note"] == ""
 
@@ -76,11 +77,12 @@ def test_geometry_without_sweep_points_says_so():
 @pytest.mark.parametrize("h1_mm, h2_mm", [(3.0, 7.0), (6.0, 4.0)])
 def test_momentum_bounds_are_the_run_summaries(h1_mm, h2_mm):
     from solver.config import load_case
+    from solver.results import momentum_bound_curves
     from solver.summary import momentum_bounds
 
     projectile = paper_projectile()
     v0 = np.array([400.0, 675.0, 866.0])
-    curves = sp.momentum_bounds(paper_target(h1_mm, h2_mm), projectile, v0)
+    curves = momentum_bound_curves(paper_target(h1_mm, h2_mm), projectile, v0)
     for i, v in enumerate(v0):
         case = load_case(None, {"ceramic_mm": h1_mm, "backing_mm": h2_mm, "v0": float(v)})
         backing, stack = momentum_bounds(case, projectile.mass)
@@ -91,5 +93,5 @@ def test_momentum_bounds_are_the_run_summaries(h1_mm, h2_mm):
 
 def test_nearest_cone():
     points = sp.at_geometry(sp.read_sweep(), 3.0, 7.0, 0.05)
-    assert sp.nearest_cone(points, 690.0, 25.0)["name"] == "h3-7_v675_dx1"
+    assert sp.nearest_cone(points, 690.0, 25.0)["name"].startswith("h3-7_v675_dx")
     assert sp.nearest_cone(points, 1000.0, 25.0) is None

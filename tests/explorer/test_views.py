@@ -140,15 +140,15 @@ def test_the_committed_sweep_is_on_the_plots_of_its_geometry():
     assert data["y"] == [float(r["v_r"]) for r in rows]
     cone = view.figures["cone_radius"][1]["sph_sweep"].data
     assert cone["y"] == [float(r["cone_radius_mm"]) for r in rows]
-    # the error bars: the committed resolution study's |V_r(1 mm) - V_r(0.5 mm)|, read here
-    # from its CSV by hand, on every 1 mm point
+    # the error bars: the committed resolution study's half-width at the sweep's spacing, read
+    # here from its CSV by hand, on every point
     from explorer.sph_points import UNCERTAINTY_CSV
 
     with open(UNCERTAINTY_CSV, newline="") as fh:
         widths = {(r["quantity"], float(r["spacing_mm"])): float(r["half_width"])
                   for r in csv.DictReader(fh)}
-    assert all(float(r["spacing_mm"]) == 1.0 for r in rows)
-    w = widths[("v_r", 1.0)]
+    (dx,) = {float(r["spacing_mm"]) for r in rows}
+    w = widths[("v_r", dx)]
     assert 0.0 < w < 0.2 * max(abs(v) for v in data["y"])
     assert data["lower"] == pytest.approx([y - w for y in data["y"]], abs=1e-9)
     assert data["upper"] == pytest.approx([y + w for y in data["y"]], abs=1e-9)
@@ -163,7 +163,8 @@ def test_the_committed_sweep_is_on_the_plots_of_its_geometry():
 
 def test_error_bars_from_the_uncertainty_file(tmp_path):
     path = tmp_path / "resolution_uncertainty.csv"
-    path.write_text("quantity,spacing_mm,half_width\ne_abs_j,1.0,250.0\n")
+    (dx,) = {float(r["spacing_mm"]) for r in sweep_csv(3.0, 7.0)}
+    path.write_text(f"quantity,spacing_mm,half_width\ne_abs_j,{dx},250.0\n")
     view = AnalyticalView(uncertainty_csv=path)
     data = view.figures["e_abs"][1]["sph_sweep"].data
     np.testing.assert_allclose(data["upper"], np.array(data["y"]) + 250.0)
@@ -235,12 +236,12 @@ def test_momentum_bound_curves_on_the_v_r_plot():
 
 
 def test_measured_cone_on_the_section():
-    view = AnalyticalView()  # 3/7 mm at 675 m/s: the sweep's h3-7_v675_dx1
-    want = float(next(r for r in sweep_csv(3.0, 7.0) if r["case"] == "h3-7_v675_dx1")
-                 ["cone_radius_mm"])
+    view = AnalyticalView()  # 3/7 mm at 675 m/s: the sweep's h3-7_v675_dx*
+    row = next(r for r in sweep_csv(3.0, 7.0) if r["case"].startswith("h3-7_v675_dx"))
+    want = float(row["cone_radius_mm"])
     cone = view.figures["section"][1]["cone_sph"].data
     assert max(cone["x"]) == pytest.approx(want) and min(cone["z"]) == pytest.approx(-3.0)
-    assert "h3-7_v675_dx1" in view.figures["section"][1]["note"].text
+    assert row["case"] in view.figures["section"][1]["note"].text
     release(view.v0, 1000.0)  # no SPH run near 1000 m/s
     assert view.figures["section"][1]["cone_sph"].data["x"] == []
     assert "no SPH cone radius" in view.figures["section"][1]["note"].text

@@ -129,3 +129,25 @@ def test_rebound_counts_as_zero_in_the_differences():
     assert "| 350 | -30.0 | rebound | 280.3 | -280.3 |" in text  # table 4: 280.3 at 350 m/s
     # |0 - 280.3| and |350.1 - 360.1|: max 280.3, mean 145.15
     assert "max |diff| 280.3 m/s" in text and "mean |diff| 145.2 m/s" in text
+
+
+def test_momentum_section_counts_the_points_above_the_plug_bound():
+    # 3/7 mm at 675 m/s, by hand: plug of the projectile's radius 6.35 mm through 3 mm SiC
+    # (3215 kg/m^3) and 7 mm Al 6061-T651 (2703 kg/m^3): pi 6.35e-3^2 (9.645 + 18.921) kg/m^2
+    # = 3.6195 g; projectile 14.92 g -> bound 675 * 14.92 / 18.54 = 543.2 m/s (the paper's
+    # 625.4 m/s lies above it); least absorbed energy 0.5 * 14.92e-3 (675^2 - 543.2^2) = 1197 J
+    plug = math.pi * 6.35e-3**2 * (3e-3 * 3215.0 + 7e-3 * 2703.0)
+    m_p = 14.92e-3
+    bound = 675.0 * m_p / (m_p + plug)
+    assert bound == pytest.approx(543.2, abs=0.1)
+    rows = [sweep.summary_row(SweepCase(3.0, 7.0, 675.0, 1.0),
+                              {"v_r": bound + 1.0, "status": "perforated",
+                               "e_abs_j": 1000.0}),
+            sweep.summary_row(SweepCase(3.0, 7.0, 800.0, 1.0),
+                              {"v_r": 300.0, "status": "perforated", "e_abs_j": 3000.0})]
+    text = report.momentum_section(report.group_rows(rows))
+    assert "| 3/7 | 675 | 543.2 |" in text
+    assert "| 1197 | 481 | 1000 |" in text  # least E_abs, the paper's (table 6), ours
+    # the paper's tables 4: 625.4 and 748.9 m/s, both above their bounds (543.2, 643.8)
+    assert "above the bound of the SiC+Al plug at 2 of its 2 speeds" in text
+    assert "1 of 2 points above the bound (by up to 1.0 m/s)" in text

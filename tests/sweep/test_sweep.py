@@ -264,9 +264,9 @@ def test_cli_sweep_under_mpirun(tmp_path):
     assert manifest["invocations"][0]["ranks"] == 2
 
 
-def test_resolution_uncertainty_is_the_distance_to_the_finest_spacing(tmp_path):
-    # three spacings of one case (values as a study would give them); an unfinished run at the
-    # finest spacing has no V_r, so its V_r reference is the next spacing's
+def test_resolution_uncertainty_is_the_largest_distance_to_a_finer_spacing(tmp_path):
+    # four spacings of one case (values as a study would give them); an unfinished run at the
+    # finest spacing has no V_r, so the V_r bars reach only the spacings above it
     from explorer import sph_points
     from solver.cli.convergence import uncertainty_table, write_uncertainty
 
@@ -275,14 +275,17 @@ def test_resolution_uncertainty_is_the_distance_to_the_finest_spacing(tmp_path):
                 "e_abs_j": e, "cone_radius_mm": a}
 
     rows = [row(1.0, 308.0, 2690.0, 11.1), row(0.75, 277.0, 2825.0, 11.7),
-            row(0.5, math.nan, 2760.0, 11.5)]
+            row(0.6, 285.0, 2790.0, 11.4), row(0.5, math.nan, 2760.0, 11.5)]
     table = uncertainty_table(rows)
     got = {(t["quantity"], t["spacing_mm"]): t["half_width"] for t in table}
-    assert got[("v_r", 1.0)] == pytest.approx(31.0)       # |308 - 277|: 0.75 mm is the finest
-    assert ("v_r", 0.75) not in got and ("v_r", 0.5) not in got
-    assert got[("e_abs_j", 1.0)] == pytest.approx(70.0)   # |2690 - 2760|
-    assert got[("e_abs_j", 0.75)] == pytest.approx(65.0)
-    assert got[("cone_radius_mm", 0.75)] == pytest.approx(0.2)
+    assert got[("v_r", 1.0)] == pytest.approx(31.0)       # |308 - 277| > |308 - 285|
+    assert got[("v_r", 0.75)] == pytest.approx(8.0)       # |277 - 285|: 0.6 mm is the finest
+    assert ("v_r", 0.6) not in got and ("v_r", 0.5) not in got
+    assert got[("e_abs_j", 1.0)] == pytest.approx(135.0)  # |2690 - 2825|
+    assert got[("e_abs_j", 0.75)] == pytest.approx(65.0)  # |2825 - 2760| > |2825 - 2790|
+    assert got[("e_abs_j", 0.6)] == pytest.approx(30.0)
+    # the oscillating cone radius: 0.75 mm is 0.2 from 0.5 mm but 0.3 from 0.6 mm
+    assert got[("cone_radius_mm", 0.75)] == pytest.approx(0.3)
     path = tmp_path / "resolution_uncertainty.csv"
     write_uncertainty(path, table)
     read, note = sph_points.read_uncertainty(path)  # the explorer's error bars read it back
