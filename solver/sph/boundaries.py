@@ -31,7 +31,7 @@ GHOST_FIELDS = ("x", "v", "m", "rho", "h", "body", "mat", "pressure", "S", "soun
 #: the ghost fields that are vectors, mirrored like the velocity
 GHOST_VECTORS = ("v", "normal", "crack")
 #: the ghost fields that are symmetric tensors [..., 6], whose shear components change sign
-GHOST_TENSORS = ("S", "strain_rate")
+GHOST_TENSORS = ("S", "strain_rate", "correction")
 
 
 def apply_fixed(fixed: np.ndarray, *vectors: np.ndarray) -> None:

@@ -137,8 +137,13 @@ def correction_matrix(pairs, f, kid, nchunk=1):
     """Kernel-gradient correction B_i = (sum_j V_j (x_j - x_i) (x) grad_i W_ij)^-1 [Bonet1999].
 
     ``pairs`` a half :class:`~solver.sph.pairs.NeighbourList` (each pair once), ``f`` the
-    :class:`~solver.sph.pairs.PairArrays`, ``kid`` the kernel id. Returns (n_owned, 3, 3); rows
-    whose moment matrix is singular (too few neighbours) get I.
+    :class:`~solver.sph.pairs.PairArrays`, ``kid`` the kernel id. Returns (n_owned, 3, 3).
+    The moment matrix M_i is symmetric and positive semi-definite (the spline's W' <= 0); it is
+    inverted in its principal frame with each eigenvalue held at or above
+    :data:`CORRECTION_MIN_EIGENVALUE`, so that B amplifies a gradient at most that many times
+    over: at a flat free face M's normal eigenvalue is about 0.5 (half the kernel), but a failed
+    particle left with one or two neighbours has 1e-4, and its B (1e4) would turn the pressure
+    it keeps into forces far beyond what the time step resolves. Rows without neighbours get I.
     """
     n_owned, offsets, indices = pairs
     x, m, rho, h, body, state = f.x, f.m, f.rho, f.h, f.body, f.state
@@ -163,18 +168,32 @@ def correction_matrix(pairs, f, kid, nchunk=1):
                         buf[c, j, a] -= m[i] / rho[i] * g * dd[a]
     M6 = _reduce(buf)
     B = np.zeros((n_owned, 3, 3))
+    lam_min = CORRECTION_MIN_EIGENVALUE
     for i in prange(n_owned):
         M = np.empty((3, 3))
         for a in range(3):
             for b in range(3):
                 M[a, b] = M6[i, _VOIGT[a, b]]
-        det = np.linalg.det(M)
-        if abs(det) > 1e-6:
-            B[i] = np.linalg.inv(M)
-        else:
+        lam, V = _jacobi_eigen(M)
+        for a in range(3):
+            for b in range(3):
+                acc = 0.0
+                for e in range(3):
+                    acc += V[a, e] * V[b, e] / max(lam[e], lam_min)
+                B[i, a, b] = acc
+        if M6[i, 0] + M6[i, 1] + M6[i, 2] == 0.0:  # no neighbours: no correction
             for a in range(3):
-                B[i, a, a] = 1.0
+                for b in range(3):
+                    B[i, a, b] = 1.0 if a == b else 0.0
     return B
+
+
+#: the smallest eigenvalue of the moment matrix that :func:`correction_matrix` inverts as it
+#: is (B at most 4 I): twice the free face's amplification (M's normal eigenvalue there is
+#: about 0.5); corners of a lattice reach about 0.2. A choice of this solver, not a published
+#: constant: a bound on how much stiffer than the material the corrected force may make a
+#: particle with a truncated neighbourhood (a failed particle with one neighbour has 1e-4).
+CORRECTION_MIN_EIGENVALUE = 0.25
 
 
 #: cosine of the half-angle of the cone in which a particle sees failed material "towards" a
@@ -632,7 +651,7 @@ def momentum_parameters(params) -> MomentumParameters:
 
 
 @njit(cache=True, parallel=True, error_model="numpy", fastmath=True)
-def momentum_rate(pairs, f, sigma, R, visc, rate, prm, kid, nchunk=1):
+def momentum_rate(pairs, f, sigma, R, visc, rate, prm, kid, nchunk=1, B=None):
     """Acceleration in the symmetric stress form, with AV and artificial stress [Gray2001].
 
         dv_i/dt = sum_j m_j ( sigma_i/rho_i^2 + sigma_j/rho_j^2 + f_ij^n (R_i + R_j)
@@ -645,6 +664,12 @@ def momentum_rate(pairs, f, sigma, R, visc, rate, prm, kid, nchunk=1):
     with Pi_ij on the approach that the strain rates ``rate`` (n, 6) do not explain for the bulk
     viscosity; ``visc`` and ``rate`` (every row, ghosts included) are read only by the forms
     that use them.
+    With the kernel-gradient correction ``B`` (every row, ghosts included, [6] as the stress;
+    :func:`correction_matrix`), the stress terms are sigma_i B_i / rho_i^2 + sigma_j B_j / rho_j^2:
+    the force whose work is the stress power of the corrected velocity gradient
+    L_i = (1/rho_i) sum_j m_j (v_j - v_i) (x) B_i grad_i W_ij (:func:`kinematics`), pair by
+    pair, so energy and momentum stay exact with the correction [Bonet1999]; the AV and the
+    artificial stress keep the plain gradient.
     The bracket T_ij is symmetric in (i, j) and grad_j W_ji = -grad_i W_ij, so with a half
     neighbour list each pair adds m_j T.grad to i and -m_i T.grad to j: total momentum is
     conserved to round-off. Pairs with an eroded particle, and pairs that open a crack (module
@@ -662,7 +687,13 @@ def momentum_rate(pairs, f, sigma, R, visc, rate, prm, kid, nchunk=1):
     n_owned, offsets, indices = pairs
     x, v, m, rho, h, body, c, state = f.x, f.v, f.m, f.rho, f.h, f.body, f.sound_speed, f.state
     alpha, beta, eta2, h_factor, n_as, av_form = prm
-    A = _stress_over_rho2(sigma, rho)
+    corrected = B is not None
+    if corrected:
+        A9 = _corrected_stress_over_rho2(sigma, B, rho)
+        A = np.zeros((0, 6))
+    else:
+        A9 = np.zeros((0, 9))
+        A = _stress_over_rho2(sigma, rho)
     inv_w_dx = 1.0 / w_shape(1.0 / h_factor, kid)
     buf = np.zeros((nchunk, n_owned, 5))  # ax, ay, az, AV heat, artificial-stress work
     for ch in prange(nchunk):
@@ -713,15 +744,23 @@ def momentum_rate(pairs, f, sigma, R, visc, rate, prm, kid, nchunk=1):
                               fn * (R[i, 2] + R[j, 2]))
                 q3, q4, q5 = (fn * (R[i, 3] + R[j, 3]), fn * (R[i, 4] + R[j, 4]),
                               fn * (R[i, 5] + R[j, 5]))
-                t0 = A[i, 0] + A[j, 0] + q0 - pq       # the pair tensor T_ij, [6]
-                t1 = A[i, 1] + A[j, 1] + q1 - pq
-                t2 = A[i, 2] + A[j, 2] + q2 - pq
-                t3 = A[i, 3] + A[j, 3] + q3
-                t4 = A[i, 4] + A[j, 4] + q4
-                t5 = A[i, 5] + A[j, 5] + q5
-                fx = t0 * gx + t3 * gy + t5 * gz        # T_ij . grad_i W_ij
-                fy = t3 * gx + t1 * gy + t4 * gz
-                fz = t5 * gx + t4 * gy + t2 * gz
+                if corrected:  # T_ij = A_i + A_j + ..., A = sigma B / rho^2 row-major [9]
+                    fx = ((A9[i, 0] + A9[j, 0] + q0 - pq) * gx + (A9[i, 1] + A9[j, 1] + q3) * gy
+                          + (A9[i, 2] + A9[j, 2] + q5) * gz)
+                    fy = ((A9[i, 3] + A9[j, 3] + q3) * gx + (A9[i, 4] + A9[j, 4] + q1 - pq) * gy
+                          + (A9[i, 5] + A9[j, 5] + q4) * gz)
+                    fz = ((A9[i, 6] + A9[j, 6] + q5) * gx + (A9[i, 7] + A9[j, 7] + q4) * gy
+                          + (A9[i, 8] + A9[j, 8] + q2 - pq) * gz)
+                else:
+                    t0 = A[i, 0] + A[j, 0] + q0 - pq       # the pair tensor T_ij, [6]
+                    t1 = A[i, 1] + A[j, 1] + q1 - pq
+                    t2 = A[i, 2] + A[j, 2] + q2 - pq
+                    t3 = A[i, 3] + A[j, 3] + q3
+                    t4 = A[i, 4] + A[j, 4] + q4
+                    t5 = A[i, 5] + A[j, 5] + q5
+                    fx = t0 * gx + t3 * gy + t5 * gz        # T_ij . grad_i W_ij
+                    fy = t3 * gx + t1 * gy + t4 * gz
+                    fz = t5 * gx + t4 * gy + t2 * gz
                 vg = vx * gx + vy * gy + vz * gz
                 heat_i = (0.5 * pi + qi) * vg
                 heat_j = (0.5 * pi + qj) * vg
@@ -752,6 +791,22 @@ def _power(t, n):
         t2 = t * t
         return t2 * t2
     return t**n
+
+
+@njit(cache=True, parallel=True, error_model="numpy")
+def _corrected_stress_over_rho2(sigma, B, rho):
+    """sigma_i B_i / rho_i^2 as a row-major [9] (both given as [6], symmetric)."""
+    n = sigma.shape[0]
+    A = np.empty((n, 9))
+    for i in prange(n):
+        inv = 1.0 / (rho[i] * rho[i])
+        for a in range(3):
+            for b in range(3):
+                acc = 0.0
+                for c in range(3):
+                    acc += sigma[i, _VOIGT[a, c]] * B[i, _VOIGT[c, b]]
+                A[i, 3 * a + b] = acc * inv
+    return A
 
 
 @njit(cache=True, parallel=True, error_model="numpy")

@@ -382,8 +382,15 @@ class Solver:
             visc = visc[0]
         else:
             visc = _NO_VISC
+        B = None
+        if self.params.use_correction:  # at this stage's positions, every row (ghosts too)
+            B3 = equations.correction_matrix(self.neighbours, f, self._kid, equations.n_chunks())
+            B6 = np.stack([B3[:, 0, 0], B3[:, 1, 1], B3[:, 2, 2], B3[:, 0, 1], B3[:, 1, 2],
+                           B3[:, 2, 0]], axis=1)
+            (B,) = self._gather(_WithArrays(source, correction=B6), ("correction",))
         accel, diss, av = equations.momentum_rate(self.neighbours, f, sigma, R, visc, rate,
-                                                  self._momentum, self._kid, equations.n_chunks())
+                                                  self._momentum, self._kid, equations.n_chunks(),
+                                                  B)
         if self._colour:
             a_c, heat_c, spring = self._colour_contact(source, f)
         else:

@@ -54,8 +54,14 @@ class SPHParameters:
         uses 0.3 with this signal-speed form; :meth:`~solver.sph.Solver.stable_dt` says which
         terms it keeps for each ``av``).
     use_correction : bool
-        Kernel-gradient correction matrix (Bonet & Lok 1999, CMAME 180, 97) in the velocity
-        gradient only; the momentum equation keeps the uncorrected, exactly conservative form.
+        Kernel-gradient correction B_i (Bonet & Lok 1999, CMAME 180, 97) in the velocity
+        gradient and in the stress term of the momentum equation alike (sigma_i B_i / rho_i^2 +
+        sigma_j B_j / rho_j^2), so that the force does the work of the corrected stress power
+        pair by pair (energy and momentum exact) and a linear velocity field is differentiated
+        exactly also where the kernel is truncated (free surfaces, contact faces): no particle
+        then fails at a contact face where the same material as one body does not
+        (docs/numerics_failure.md). Off by default until its resolution study converges (the
+        3/7 mm case's V_r jumps at 0.6 mm with it, docs/numerics.md).
     skin : float
         Verlet skin of the neighbour list as a fraction of h; the list is rebuilt when a particle
         may have moved more than half of it. 0 rebuilds every step (see benchmarks/bench_sph.py).

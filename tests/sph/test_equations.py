@@ -3,6 +3,7 @@
 import numpy as np
 
 from solver.sph import equations as eq
+from solver.sph.kernels import kernel_pair
 from solver.sph.lattice import box
 from solver.sph.neighbours import build_neighbours
 from solver.sph.pairs import NeighbourList, pair_arrays
@@ -31,8 +32,22 @@ def test_velocity_gradient_of_linear_field_interior_and_corrected():
     p, pairs = _block(jitter=0.2)
     B = eq.correction_matrix(pairs, pair_arrays(p), 0, 3)
     Lc = eq.velocity_gradient(pairs, pair_arrays(p), B, True, 0, 3)
-    # corrected: exact for a linear field everywhere, surfaces and corners included
-    assert np.allclose(Lc, GRAD, atol=1e-9 * np.abs(GRAD).max())
+    # the moment matrix M_i = sum_j V_j (x_j - x_i) (x) grad_i W_ij by hand, pair by pair
+    M = np.zeros((len(p), 3, 3))
+    for i in range(len(p)):
+        for j in pairs.indices[pairs.offsets[i]:pairs.offsets[i + 1]]:
+            d = p.x[i] - p.x[j]
+            g, _w = kernel_pair(np.linalg.norm(d), 2.0 / (p.h[i] + p.h[j]), 0)
+            M[i] -= p.m[j] / p.rho[j] * g * np.outer(d, d)  # grad_i W = g d
+            M[j] -= p.m[i] / p.rho[i] * g * np.outer(d, d)
+    lam = np.linalg.eigvalsh(M)[:, 0]
+    well = lam >= eq.CORRECTION_MIN_EIGENVALUE
+    # corrected: exact for a linear field wherever M is inverted as it is, free faces and
+    # edges included; the jittered corners (lam down to ~0.17) are held at B <= 4 I
+    assert well.sum() > 0.9 * len(p) and (~well).sum() > 0
+    assert np.allclose(Lc[well], GRAD, atol=1e-9 * np.abs(GRAD).max())
+    assert np.allclose(B[well], np.linalg.inv(M[well]), rtol=1e-9, atol=1e-9)
+    assert np.linalg.eigvalsh(B[~well]).max() <= 1.0 / eq.CORRECTION_MIN_EIGENVALUE * (1 + 1e-12)
 
 
 def test_strain_rate_spin_and_continuity():
@@ -42,10 +57,14 @@ def test_strain_rate_spin_and_continuity():
     D, W = eq.strain_rate_and_spin(L)
     sym = 0.5 * (GRAD + GRAD.T)
     skew = 0.5 * (GRAD - GRAD.T)
-    assert np.allclose(D[0], [sym[0, 0], sym[1, 1], sym[2, 2], sym[0, 1], sym[1, 2], sym[2, 0]])
-    assert np.allclose(W[0], [skew[0, 1], skew[1, 2], skew[2, 0]])
+    k = int(np.argmin(np.abs(p.x - [4.5e-3, 4.5e-3, 0.5e-3]).sum(axis=1)))  # mid-face
+    assert np.allclose(D[k], [sym[0, 0], sym[1, 1], sym[2, 2], sym[0, 1], sym[1, 2], sym[2, 0]])
+    assert np.allclose(W[k], [skew[0, 1], skew[1, 2], skew[2, 0]])
     rho_dot = eq.continuity_rate(p.rho, L)
-    assert np.allclose(rho_dot, -2700.0 * np.trace(GRAD))  # d rho/dt = -rho div v
+    # d rho/dt = -rho div v, wherever B is the moment's inverse (all but the 8 corners of the
+    # unjittered cube, whose moment's smallest eigenvalue is below CORRECTION_MIN_EIGENVALUE)
+    exact = np.isclose(rho_dot, -2700.0 * np.trace(GRAD))
+    assert exact[k] and (~exact).sum() == 8
 
 
 def test_artificial_stress_acts_only_on_tensile_principal_stresses():
@@ -102,3 +121,35 @@ def test_chunked_accumulation_equals_serial():
         m5 = eq.momentum_rate(*args, sigma, R, np.zeros(0), np.zeros((0, 6)), prm, kid, 5)
         for a, b in zip(m1, m5, strict=True):
             assert np.allclose(a, b, rtol=0, atol=1e-12 * np.abs(a).max())
+
+
+def test_stress_force_does_the_work_of_the_stress_power_with_and_without_correction():
+    # semi-discrete: sum_i m_i v_i . a_i(stress) = -sum_i m_i sigma_i : L_i / rho_i for any
+    # velocities and stresses, with L and the force from the same (corrected or plain) gradient;
+    # and sum_i m_i a_i = 0. A jittered block with a free surface all round (the kernel
+    # truncated there, where the correction matters) and a density that varies.
+    p, pairs = _block(jitter=0.2)
+    rng = np.random.default_rng(7)
+    p.v = rng.normal(size=p.v.shape) * 10.0
+    p.rho = 2700.0 * (1.0 + 0.05 * rng.uniform(-1.0, 1.0, len(p)))
+    p.sound_speed = np.full(len(p), 5000.0)
+    sigma = rng.normal(size=(len(p), 6)) * 1e8
+    z = np.zeros((len(p), 6))
+    prm = eq.MomentumParameters(0.0, 0.0, 0.01, 1.3, 4.0)  # no AV
+    f = pair_arrays(p)
+    for corrected in (False, True):
+        B3 = eq.correction_matrix(pairs, f, 0, 1) if corrected else np.zeros((0, 3, 3))
+        L = eq.velocity_gradient(pairs, f, B3, corrected, 0, 1)
+        B6 = (np.stack([B3[:, 0, 0], B3[:, 1, 1], B3[:, 2, 2], B3[:, 0, 1], B3[:, 1, 2],
+                        B3[:, 2, 0]], axis=1) if corrected else None)
+        a, _diss, _av = eq.momentum_rate(pairs, f, sigma, z, np.zeros(0), np.zeros((0, 6)),
+                                         prm, 0, 1, B6)
+        S = sigma[:, [0, 3, 5, 3, 1, 4, 5, 4, 2]].reshape(-1, 3, 3)
+        stress_power = (p.m / p.rho * np.einsum("iab,iab->i", S, L)).sum()
+        kinetic_power = (p.m[:, None] * p.v * a).sum()
+        assert abs(kinetic_power + stress_power) < 1e-9 * np.abs(p.m[:, None] * p.v * a).sum()
+        momentum = (p.m[:, None] * a).sum(axis=0)
+        assert np.abs(momentum).max() < 1e-9 * np.abs(p.m[:, None] * a).sum()
+    # the correction changes the force (else the test above would not tell them apart)
+    assert not np.allclose(a, eq.momentum_rate(pairs, f, sigma, z, np.zeros(0),
+                                               np.zeros((0, 6)), prm, 0, 1)[0])
