@@ -50,6 +50,7 @@ from dataclasses import dataclass
 import numba
 import numpy as np
 
+from solver import tensors
 from solver.materials import slots
 from solver.materials.state import Deformation, MaterialResponse, MaterialState
 
@@ -384,9 +385,8 @@ class Solver:
             visc = _NO_VISC
         B = None
         if self.params.use_correction:  # at this stage's positions, every row (ghosts too)
-            B3 = equations.correction_matrix(self.neighbours, f, self._kid, equations.n_chunks())
-            B6 = np.stack([B3[:, 0, 0], B3[:, 1, 1], B3[:, 2, 2], B3[:, 0, 1], B3[:, 1, 2],
-                           B3[:, 2, 0]], axis=1)
+            B6 = tensors.from_matrix(equations.correction_matrix(self.neighbours, f, self._kid,
+                                                                 equations.n_chunks()))
             (B,) = self._gather(_WithArrays(source, correction=B6), ("correction",))
         accel, diss, av = equations.momentum_rate(self.neighbours, f, sigma, R, visc, rate,
                                                   self._momentum, self._kid, equations.n_chunks(),

@@ -2,6 +2,7 @@
 
 import numpy as np
 
+from solver import tensors
 from solver.sph import equations as eq
 from solver.sph.kernels import kernel_pair
 from solver.sph.lattice import box
@@ -140,12 +141,10 @@ def test_stress_force_does_the_work_of_the_stress_power_with_and_without_correct
     for corrected in (False, True):
         B3 = eq.correction_matrix(pairs, f, 0, 1) if corrected else np.zeros((0, 3, 3))
         L = eq.velocity_gradient(pairs, f, B3, corrected, 0, 1)
-        B6 = (np.stack([B3[:, 0, 0], B3[:, 1, 1], B3[:, 2, 2], B3[:, 0, 1], B3[:, 1, 2],
-                        B3[:, 2, 0]], axis=1) if corrected else None)
+        B6 = tensors.from_matrix(B3) if corrected else None
         a, _diss, _av = eq.momentum_rate(pairs, f, sigma, z, np.zeros(0), np.zeros((0, 6)),
                                          prm, 0, 1, B6)
-        S = sigma[:, [0, 3, 5, 3, 1, 4, 5, 4, 2]].reshape(-1, 3, 3)
-        stress_power = (p.m / p.rho * np.einsum("iab,iab->i", S, L)).sum()
+        stress_power = (p.m / p.rho * np.einsum("iab,iab->i", tensors.to_matrix(sigma), L)).sum()
         kinetic_power = (p.m[:, None] * p.v * a).sum()
         assert abs(kinetic_power + stress_power) < 1e-9 * np.abs(p.m[:, None] * p.v * a).sum()
         momentum = (p.m[:, None] * a).sum(axis=0)
