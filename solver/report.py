@@ -235,9 +235,11 @@ def momentum_section(groups: Sequence[Group]) -> str:
         bounds = momentum_bound_curves(paper_target(g.h1_mm, g.h2_mm), projectile, v0)
         stack, backing = bounds["stack_plug"], bounds["backing_plug"]
         e_min = 0.5 * projectile.mass * (v0**2 - stack**2)
-        for name, v_r, e_abs in (("paper", g.column("v_r_sph_paper"),
-                                  g.column("e_abs_sph_paper_j")),
-                                 ("ours", g.compared_v_r(), g.column("e_abs_j"))):
+        paper_v_r, paper_e, our_v_r, our_e = (g.column("v_r_sph_paper"),
+                                              g.column("e_abs_sph_paper_j"), g.column("v_r"),
+                                              g.column("e_abs_j"))
+        for name, v_r, e_abs in (("paper", paper_v_r, paper_e),
+                                 ("ours", g.compared_v_r(), our_e)):
             ok = np.isfinite(v_r)
             over = v_r[ok] - stack[ok]
             counts[name][0] += int(np.sum(over > 0))
@@ -246,10 +248,8 @@ def momentum_section(groups: Sequence[Group]) -> str:
             ratios[name].extend((e_abs / e_min)[ok & (v_r > 0) & np.isfinite(e_abs)])
         for i in range(len(v0)):
             rows.append([f"{g.h1_mm:g}/{g.h2_mm:g}", _f(v0[i], ".0f"), _f(stack[i]),
-                         _f(backing[i]), _f(g.column("v_r_sph_paper")[i]),
-                         _f(g.column("v_r")[i]), _f(e_min[i], ".0f"),
-                         _f(g.column("e_abs_sph_paper_j")[i], ".0f"),
-                         _f(g.column("e_abs_j")[i], ".0f")])
+                         _f(backing[i]), _f(paper_v_r[i]), _f(our_v_r[i]), _f(e_min[i], ".0f"),
+                         _f(paper_e[i], ".0f"), _f(our_e[i], ".0f")])
     table = markdown_table(
         ["h1/h2 (mm)", "V0 (m/s)", "bound, SiC+Al plug", "bound, Al plug", "paper SPH V_r",
          "our V_r", "E_abs at least (J)", "paper E_abs (J)", "our E_abs (J)"], rows)
@@ -261,8 +261,9 @@ def momentum_section(groups: Sequence[Group]) -> str:
         "`V_r <= V0 M_p / (M_p + m_plug)`, with `m_plug` the target material in the "
         "projectile's footprint (`solver.results`), and with it the absorbed energy from below "
         f"(M_p = {projectile.mass * 1e3:.2f} g). The paper's SPH V_r lies above the bound of the "
-        f"SiC+Al plug at {paper_n} of its {paper_of} speeds (by up to {paper_max:.1f} m/s), and "
-        "its absorbed energies below the least the plug's momentum takes: its projectile passes "
+        f"SiC+Al plug at {paper_n} of its {paper_of} speeds (by up to {paper_max:.1f} m/s), and so "
+        "at those speeds its absorbed energies lie below the least the plug's momentum takes: "
+        "its projectile passes "
         "as if the plug's mass had gone, which element deletion does. Our SPH: "
         f"{ours_n} of {ours_of} points above the bound"
         + (f" (by up to {ours_max:.1f} m/s)" if ours_n else "")

@@ -170,6 +170,10 @@ def correction_matrix(pairs, f, kid, nchunk=1):
     B = np.zeros((n_owned, 3, 3))
     lam_min = CORRECTION_MIN_EIGENVALUE
     for i in prange(n_owned):
+        if M6[i, 0] + M6[i, 1] + M6[i, 2] == 0.0:  # no neighbours: no correction
+            for a in range(3):
+                B[i, a, a] = 1.0
+            continue
         M = np.empty((3, 3))
         for a in range(3):
             for b in range(3):
@@ -181,10 +185,6 @@ def correction_matrix(pairs, f, kid, nchunk=1):
                 for e in range(3):
                     acc += V[a, e] * V[b, e] / max(lam[e], lam_min)
                 B[i, a, b] = acc
-        if M6[i, 0] + M6[i, 1] + M6[i, 2] == 0.0:  # no neighbours: no correction
-            for a in range(3):
-                for b in range(3):
-                    B[i, a, b] = 1.0 if a == b else 0.0
     return B
 
 
