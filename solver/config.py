@@ -36,7 +36,9 @@ face) in messages (``target.layers[2].thickness_mm``), as their material slots
 same plane.
 
 Material names are those of :func:`solver.materials.material_names`, matched as the library
-matches them (case, ``-``, ``_``, ``.`` and spaces ignored).
+matches them (case, ``-``, ``_``, ``.`` and spaces ignored), or the path of a material file
+ending in ``.toml`` (the format of :mod:`solver.materials.toml_io`; a ``base`` set from the
+library, changed where the file says), read relative to the working directory.
 
 The defaults are the paper's set-up (the ``PAPER_*`` constants, which the analytical commands
 use too): a 12.7 mm x 15 mm flat-nosed steel 4340 cylinder at 675 m/s striking a
@@ -669,6 +671,27 @@ def load_case(
 # --- validation --------------------------------------------------------------------------------
 
 
+def _check_material(where: str, value) -> None:
+    """Refuse a material that is neither a library name nor a readable ``.toml`` file.
+
+    The file is read here, so that a bad one fails before anything runs.
+    """
+    from solver.materials import get_material, normalise_name
+    from solver.materials.library import is_material_file
+
+    if isinstance(value, str) and is_material_file(value):
+        try:
+            get_material(value)
+        except ValueError as exc:
+            raise CaseError(where, f"material file {value!r}: {exc}") from None
+        return
+    names = known_materials()
+    if not isinstance(value, str) or normalise_name(value) not in {normalise_name(n)
+                                                                   for n in names}:
+        raise CaseError(where, f"unknown material {value!r} (known: {', '.join(sorted(names))}; "
+                               "or a .toml material file)")
+
+
 def known_materials() -> tuple[str, ...]:
     """Material names of :func:`solver.materials.material_names`."""
     from solver.materials import material_names  # the library is imported when a case is checked
@@ -886,18 +909,11 @@ def validate(case: Case) -> Case:
                 f"unclamped half-width is {free_half / MM:.4g} mm ({t.side / MM:g} mm side less "
                 f"a clamped band of {band / MM:.3g} mm); make plate_mm larger",
             )
-    from solver.materials import normalise_name
-
-    names = known_materials()
-    keys = {normalise_name(n) for n in names}
     for where, value in [
         ("projectile.material", p.material),
         *[(where, material) for _t, where, _h, material, _w in layers],
     ]:
-        if not isinstance(value, str) or normalise_name(value) not in keys:
-            raise CaseError(
-                where, f"unknown material {value!r} (known: {', '.join(sorted(names))})"
-            )
+        _check_material(where, value)
     for key, value in case.sph.items():
         if not isinstance(key, str) or not isinstance(value, (bool, int, float, str)):
             raise CaseError(f"sph.{key}", "expected a number, boolean or string")

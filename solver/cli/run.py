@@ -41,9 +41,9 @@ SHARED_FLAGS = {
     "--h-factor": ("h_factor", "h_factor", float, "smoothing length / spacing"),
     "--end-us": ("end_us", "end_us", float, "simulated end time (microseconds)"),
     "--output-us": ("output_us", "output_us", float, "snapshot interval (microseconds)"),
-    "--projectile": ("projectile", "projectile_material", str, "projectile material name"),
-    "--ceramic": ("ceramic", "ceramic_material", str, "ceramic material name"),
-    "--backing": ("backing", "backing_material", str, "backing material name"),
+    "--projectile": ("projectile", "projectile_material", str, "projectile material name/.toml"),
+    "--ceramic": ("ceramic", "ceramic_material", str, "ceramic material (name or .toml file)"),
+    "--backing": ("backing", "backing_material", str, "backing material (name or .toml file)"),
 }
 
 #: the projectile's and the target's general flags of ``run`` (not passed on by ``sweep``):

@@ -16,11 +16,13 @@ The summary (text, or one JSON object with ``--json``; NaN becomes null):
 ``final_length_mm``, ``final_length_anvil_mm`` (counted from the anvil, see
 :func:`solver.validation.taylor_run.final_length_from_anvil`), ``mushroom_diameter_mm`` (the
 footprint diameter at the anvil), ``w_mm`` (the diameter at 0.2 L0 from the impact face),
-``energy_error``, ``particles``, ``wall_s``, ``profile`` (``z_mm``, ``radius_mm``), ``v0``,
-``material``, ``l0_mm``, ``d0_mm``, ``spacing_mm``, ``status`` (``stopped``, ``rebound`` or
-``unfinished``), ``end_time_us``, ``measured`` (the shot's Lf, Dm, W in mm and our differences in
-per cent, or null) and a few more. ``--out FILE.h5`` also writes a normal run file. Exit codes:
-0 done, 2 bad input or an unstable run (one ``error:`` line).
+``undeformed_length_mm`` (X, the rear part behind the plastic front) and ``taylor_yield_mpa``
+(Taylor's 1948 dynamic yield stress of the computed L_f and X), ``energy_error``,
+``particles``, ``wall_s``, ``profile`` (``z_mm``, ``radius_mm``), ``v0``, ``material``,
+``l0_mm``, ``d0_mm``, ``spacing_mm``, ``status`` (``stopped``, ``rebound`` or ``unfinished``),
+``end_time_us``, ``measured`` (the shot's Lf, Dm, W, X in mm and our differences in per cent,
+and Taylor's yield stress of the shot, or null) and a few more. ``--out FILE.h5`` also writes a
+normal run file. Exit codes: 0 done, 2 bad input or an unstable run (one ``error:`` line).
 """
 
 from __future__ import annotations
@@ -42,7 +44,8 @@ def add_parser(subparsers):
                     "with the published shot where one matches.",
     )
     g = p.add_argument_group("the rod")
-    g.add_argument("--material", required=True, help="rod material (a library name)")
+    g.add_argument("--material", required=True,
+                   help="rod material: a library name, or a .toml material file")
     g.add_argument("--v0", type=float, required=True, help="impact speed (m/s)")
     g.add_argument("--length-mm", type=float, required=True, help="rod length L0 (mm)")
     g.add_argument("--diameter-mm", type=float, required=True, help="rod diameter D0 (mm)")
@@ -89,12 +92,16 @@ def format_taylor(result: dict) -> str:
     shot = result.get("measured")
     if shot:
         text += f"\nmeasured ({shot['source']}):"
-        for name in ("lf", "dm", "w"):
+        for name in ("lf", "dm", "w", "xf"):
             value, diff = shot[f"{name}_mm"], shot[f"{name}_diff_pct"]
             if value is None or diff is None:
                 text += f"\n  {name:<3} not reported"
             else:
                 text += f"\n  {name:<3} {value:.4g} mm, this run {diff:+.2f} %"
+        ours, theirs = result.get("taylor_yield_mpa"), shot.get("taylor_yield_mpa")
+        if ours is not None and theirs is not None:
+            text += (f"\n  Taylor's yield stress {theirs:.4g} MPa, this run's "
+                     f"{100.0 * (ours - theirs) / theirs:+.1f} %")
     return text
 
 

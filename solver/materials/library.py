@@ -38,7 +38,8 @@ def normalise_name(name: str) -> str:
     return "".join(ch for ch in str(name).lower() if ch not in "-_. ")
 
 
-def _is_file_name(name) -> bool:
+def is_material_file(name) -> bool:
+    """Whether a material name is a file to read: a Path, or a name ending in ``.toml``."""
     return isinstance(name, Path) or str(name).lower().endswith(".toml")
 
 
@@ -122,7 +123,7 @@ class MaterialLibrary:
         ValueError
             For an unknown name (the message lists the known ones) or a bad file.
         """
-        if _is_file_name(name):
+        if is_material_file(name):
             return load_material_toml(name, library=self)
         key = normalise_name(name)
         if key not in self._by_key:

@@ -226,7 +226,31 @@ def miss_reason(experiment: Experiment, comparison: Comparison, result: dict | N
                    f"{_pct_text(percent_difference(ours, theirs))})")
     if phrase:
         parts.insert(0, phrase)
+    if comparison.quantity == "lf":
+        strength = taylor_strength(result)
+        if strength:
+            parts.append(strength)
     return "; ".join(parts) + "."
+
+
+def taylor_strength(result: dict | None) -> str:
+    """Taylor's (1948) yield stress of the run beside the shot's, where both are known.
+
+    The same estimator applied to the computed rod (its L_f and undeformed length X) and to the
+    recovered one, so the estimator's own idealisation (a rigid-perfectly plastic rod) is common
+    to both: the two numbers compare the dynamic strength the run delivers with the one the
+    shot implies.
+    """
+    result = result or {}
+    ours = _num(result.get("taylor_yield_mpa"))
+    shot = result.get("measured") or {}
+    theirs = _num(shot.get("taylor_yield_mpa"))
+    if not (math.isfinite(ours) and math.isfinite(theirs)):
+        return ""
+    return (f"Taylor's (1948) yield stress of the run's L_f and X is {ours:.0f} MPa against "
+            f"the shot's {theirs:.0f} MPa ({_pct_text(percent_difference(ours, theirs))}; "
+            f"X {_num(result.get('undeformed_length_mm')):.2f} mm against "
+            f"{_num(shot.get('xf_mm')):.2f} mm)")
 
 
 def _pct_text(value: float) -> str:

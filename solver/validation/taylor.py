@@ -57,6 +57,17 @@ Mushroom diameter D_m
 W
     Twice the profile radius at height 0.2 L0 above the impact face, linearly interpolated
     between the profile points (NaN without ``l0``, or outside the profile).
+Undeformed length X
+    The length of the rod's rear part behind the plastic zone, as the experiments measure it on
+    the recovered rod (the part that kept its diameter): L_f less the height of the plastic
+    front, the top of the run of deformed profile bins that starts at the impact face. A bin is
+    deformed when the mean equivalent plastic strain of its particles is at least
+    :data:`PLASTIC_THRESHOLD` (0.2 %, the offset that defines a yield strength: a mean radial
+    strain of 0.1 %, 8 um on a 7.62 mm rod). Bins above the front that yield a little (the
+    short rods' rear ends, where the reflected waves meet the free corner: mean 0.1-0.4 %) do
+    not move it: the recovered rod shows no change of diameter there. X is a whole number of
+    spacings less the top plane's own offset, so it is known to one spacing; below half a
+    spacing it is 0 (the rod yielded through). NaN without the plastic strains.
 
 Examples
 --------
@@ -85,6 +96,9 @@ SECTOR_ARC_SPACINGS = 2.0
 SECTOR_RADIUS_QUANTILE = 0.9
 #: a top plane must hold at least this fraction of the median slab population
 MIN_PLANE_FRACTION = 0.1
+#: mean plastic strain of a profile bin at and above which the bin counts as deformed (for the
+#: undeformed length X): the 0.2 % offset of a yield strength's definition
+PLASTIC_THRESHOLD = 0.002
 #: fraction of the initial length, from the impact face, at which W is measured (the data's
 #: definition, ``solver/data/validation/README.md``)
 W_HEIGHT_FRACTION = 0.2
@@ -108,6 +122,8 @@ class TaylorMeasures:
         Diameter at 0.2 L0 from the impact face (NaN without ``l0``).
     w_height_mm : float
         The height of W above the impact face, 0.2 L0 (NaN without ``l0``).
+    undeformed_length_mm : float
+        Undeformed length X of the rear part (NaN without the plastic strains).
     profile_z_mm, profile_radius_mm, profile_radius_max_mm : ndarray
         The profile: rim height above the impact face, outline radius and outermost radius
         (+ dx/2) of each occupied bin.
@@ -128,6 +144,7 @@ class TaylorMeasures:
     mushroom_diameter_max_mm: float
     w_mm: float
     w_height_mm: float
+    undeformed_length_mm: float
     profile_z_mm: np.ndarray
     profile_radius_mm: np.ndarray
     profile_radius_max_mm: np.ndarray
@@ -204,6 +221,7 @@ def measure_taylor_rod(
     *,
     l0: float | None = None,
     mask=None,
+    plastic_strain=None,
     axis: int = 2,
     anvil: float = 0.0,
     direction: int = 1,
@@ -223,6 +241,9 @@ def measure_taylor_rod(
         The rod's initial length (m), for W at 0.2 L0 from the impact face.
     mask : array_like (N,) of bool, optional
         The rod's particles (e.g. ``body == PROJECTILE``); default all.
+    plastic_strain : array_like (N,), optional
+        Equivalent plastic strain of every particle (the rows of ``positions``), for the
+        undeformed length X.
     axis : {0, 1, 2}
         The coordinate along the rod's axis.
     anvil : float
@@ -251,11 +272,17 @@ def measure_taylor_rod(
     x = np.asarray(positions, dtype=float)
     if x.ndim != 2 or x.shape[1] != 3:
         raise ValueError(f"positions must be an (N, 3) array, got shape {x.shape}")
+    eps = None
+    if plastic_strain is not None:
+        eps = np.asarray(plastic_strain, dtype=float)
+        if eps.shape != (x.shape[0],):
+            raise ValueError(f"plastic_strain must have shape ({x.shape[0]},), got {eps.shape}")
     if mask is not None:
         mask = np.asarray(mask, dtype=bool)
         if mask.shape != (x.shape[0],):
             raise ValueError(f"mask must have shape ({x.shape[0]},), got {mask.shape}")
         x = x[mask]
+        eps = None if eps is None else eps[mask]
     if x.shape[0] == 0:
         raise ValueError("no particles to measure")
     if axis not in (0, 1, 2):
@@ -290,10 +317,17 @@ def measure_taylor_rod(
     by_bin = np.argsort(which, kind="stable")
     edges = np.searchsorted(which[by_bin], np.arange(n_bins + 1))
     z_p, r_p, rmax_p, n_p = [], [], [], []
+    front = 0.0  # the plastic front: top of the deformed bins from the impact face up
+    at_front = eps is not None
     for k in range(n_bins):
         idx = by_bin[edges[k]:edges[k + 1]]
         if idx.size == 0:
             continue
+        if at_front:
+            if float(eps[idx].mean()) >= PLASTIC_THRESHOLD:
+                front = (k + 1) * dx
+            else:
+                at_front = False
         r_eq, r_out, z_rim = _outline(u[idx], v[idx], hr[idx], dx, quarter)
         z_p.append(z_rim)
         r_p.append(r_eq)
@@ -308,12 +342,16 @@ def measure_taylor_rod(
         inside = z_p.size and z_p[0] <= w_height <= z_p[-1]
         w = 2.0 * float(np.interp(w_height, z_p, r_p)) if inside else math.nan
 
+    undeformed = math.nan
+    if eps is not None:  # less than half a spacing is not resolved: the rod yielded through
+        undeformed = final_length - front if final_length - front >= 0.5 * dx else 0.0
     return TaylorMeasures(
         final_length_mm=final_length * _MM,
         mushroom_diameter_mm=2.0 * r_p[0] * _MM,
         mushroom_diameter_max_mm=2.0 * rmax_p[0] * _MM,
         w_mm=w * _MM,
         w_height_mm=w_height * _MM,
+        undeformed_length_mm=undeformed * _MM,
         profile_z_mm=z_p * _MM,
         profile_radius_mm=r_p * _MM,
         profile_radius_max_mm=rmax_p * _MM,

@@ -112,13 +112,34 @@ def taylor_case(material: str, v0: float, length_mm: float, diameter_mm: float, 
     return case.replace(name=name)
 
 
-def matching_shot(case: Case):
-    """The published shot of the case's rod material, L0, D0 and V0, or None."""
+def _data_set(material: str) -> str | None:
+    """The Taylor data set of a library name, or of a material file's ``base``.
+
+    A variant of a library set is compared with that set's shots.
+    """
     from solver.materials import normalise_name
+    from solver.materials.library import is_material_file
+    from solver.materials.toml_io import read_toml
+
+    seen = set()
+    while is_material_file(material) and material not in seen:
+        seen.add(material)
+        base = read_toml(material).get("base")
+        if not isinstance(base, str):
+            return None
+        material = base
+    return {normalise_name(k): v for k, v in TAYLOR_DATA.items()}.get(normalise_name(material))
+
+
+def matching_shot(case: Case):
+    """The published shot of the case's rod material, L0, D0 and V0, or None.
+
+    A material file is matched through its ``base`` set (:data:`TAYLOR_DATA`).
+    """
     from solver.validation.data import taylor_shots
 
     p = case.projectile
-    key = {normalise_name(k): v for k, v in TAYLOR_DATA.items()}.get(normalise_name(p.material))
+    key = _data_set(p.material)
     if key is None:
         return None
     for shot in taylor_shots(key):
@@ -134,16 +155,38 @@ def _pct(value: float, reference: float) -> float:
     return 100.0 * (value - reference) / reference
 
 
+def taylor_yield_mpa(density: float, v0: float, l0_mm: float, lf_mm: float,
+                     x_mm: float) -> float:
+    """Taylor's (1948) dynamic yield stress (MPa) of a rod, or NaN where it is undefined.
+
+    :func:`solver.validation.closed_form.taylor_yield_stress` of the rod's initial density,
+    speed, initial and final length and undeformed length X (mm here); NaN when X is unknown
+    or zero (the whole rod yielded) or not ``X <= L_f < L0``.
+    """
+    from solver.validation.closed_form import taylor_yield_stress
+
+    try:
+        return taylor_yield_stress(density, v0, l0_mm * 1e-3, lf_mm * 1e-3, x_mm * 1e-3) / 1e6
+    except ValueError:
+        return math.nan
+
+
 def compare_with_shot(measures, shot) -> dict:
-    """The published measures of ``shot`` (mm) and the run's differences from them (%)."""
+    """The published measures of ``shot`` (mm) and the run's differences from them (%).
+
+    With the shot's undeformed length X, also Taylor's yield stress of the shot
+    (``taylor_yield_mpa``, from its own L_f and X: the dynamic strength the shot implies).
+    """
     pairs = {"lf": (measures.final_length_mm, shot.lf), "dm": (measures.mushroom_diameter_mm,
                                                               shot.dm),
-             "w": (measures.w_mm, shot.w)}
+             "w": (measures.w_mm, shot.w), "xf": (measures.undeformed_length_mm, shot.xf)}
     out = {"source": shot.source, "note": shot.note, "row": shot.row,
            "v0": shot.v0, "l0_mm": shot.l0 * 1e3, "d0_mm": shot.d0 * 1e3}
     for name, (ours, theirs) in pairs.items():
         out[f"{name}_mm"] = theirs * 1e3
         out[f"{name}_diff_pct"] = _pct(ours, theirs * 1e3)
+    out["taylor_yield_mpa"] = taylor_yield_mpa(shot.density, shot.v0, shot.l0 * 1e3,
+                                               shot.lf * 1e3, shot.xf * 1e3)
     return out
 
 
@@ -156,6 +199,14 @@ class TaylorResult:
     measures: object  # solver.validation.taylor.TaylorMeasures
     shot: object | None  # solver.validation.data.TaylorShot
     stop_reason: str | None
+    density: float = math.nan  # the rod material's initial density (kg/m^3)
+
+    @property
+    def taylor_yield_mpa(self) -> float:
+        """Taylor's yield stress (MPa) of the computed rod: its L_f and X (NaN if undefined)."""
+        p, m = self.case.projectile, self.measures
+        return taylor_yield_mpa(self.density, p.v0, p.length * 1e3, m.final_length_mm,
+                                m.undeformed_length_mm)
 
     def to_dict(self) -> dict:
         """The JSON of ``python -m solver taylor`` (NaN left as NaN)."""
@@ -174,6 +225,8 @@ class TaylorResult:
             "mushroom_diameter_mm": m.mushroom_diameter_mm,
             "mushroom_diameter_max_mm": m.mushroom_diameter_max_mm,
             "w_mm": m.w_mm,
+            "undeformed_length_mm": m.undeformed_length_mm,
+            "taylor_yield_mpa": self.taylor_yield_mpa,
             "face_offset_mm": m.face_offset_mm,
             "energy_error": s.energy_error,
             "particles": s.particles,
@@ -222,6 +275,7 @@ def run_taylor(case: Case, *, progress: bool = False, on_snapshot=None, on_step=
     TaylorResult
     """
     from solver.geometry import PROJECTILE
+    from solver.materials import get_material
     from solver.run import CaseRun
     from solver.validation.taylor import measure_taylor_rod
 
@@ -237,9 +291,11 @@ def run_taylor(case: Case, *, progress: bool = False, on_snapshot=None, on_step=
     summary = run.run(on_snapshot=on_snapshot, on_step=on_step, progress=progress)
     p = run.particles
     measures = measure_taylor_rod(p.x, case.resolution.spacing, l0=case.projectile.length,
-                                  mask=p.body == PROJECTILE, quarter=case.run.quarter)
-    return TaylorResult(case, summary, measures, matching_shot(case), run.stop_reason)
+                                  mask=p.body == PROJECTILE, plastic_strain=p.eps_p,
+                                  quarter=case.run.quarter)
+    return TaylorResult(case, summary, measures, matching_shot(case), run.stop_reason,
+                        float(get_material(case.projectile.material).density))
 
 
 __all__ = ["TaylorResult", "compare_with_shot", "default_end_us", "final_length_from_anvil",
-           "matching_shot", "run_taylor", "taylor_case"]
+           "matching_shot", "run_taylor", "taylor_case", "taylor_yield_mpa"]

@@ -202,3 +202,28 @@ def test_sph_table_is_checked_against_the_core():
     assert err.value.field == "sph.alpah"
     with pytest.raises(CaseError):
         load_case(None, {"sph.alpha": -1.0})
+
+
+def test_a_material_file_stands_for_a_library_name(tmp_path, monkeypatch):
+    """A ``.toml`` material file (a library base, changed where it says) is a material of the
+    case; the particles get its density: 8000 kg/m^3 * pi (6.35 mm)^2 * 15 mm = 15.201 g."""
+    import math
+
+    from solver.geometry import build_particles
+
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "heavy.toml").write_text(
+        'name = "Steel4340-heavy"\nbase = "Steel4340"\ndensity = 8000.0\nsource = "a test"\n')
+    c = load_case(None, {"projectile_material": "heavy.toml", "spacing_mm": 1.0})
+    assert c.projectile.material == "heavy.toml"
+    m_hand = 8000.0 * math.pi * 6.35e-3**2 * 15e-3
+    assert m_hand == pytest.approx(15.201e-3, rel=1e-4)
+    assert build_particles(c).projectile_mass() == pytest.approx(m_hand, rel=1e-9)
+    # a missing or bad file is refused before anything runs, naming the field and the file
+    with pytest.raises(CaseError, match="material file 'nowhere.toml'") as err:
+        load_case(None, {"backing_material": "nowhere.toml"})
+    assert err.value.field == "target.backing"
+    (tmp_path / "bad.toml").write_text('name = "X"\nbase = "Steel4340"\nsource = "s"\n'
+                                       'youngs_modulus = -1.0\n')
+    with pytest.raises(CaseError, match="material file 'bad.toml'.*youngs_modulus"):
+        load_case(None, {"ceramic_material": "bad.toml"})

@@ -232,3 +232,47 @@ def test_bad_input_is_refused():
         measure_taylor_rod(rod, -dx)
     with pytest.raises(ValueError, match="l0"):
         measure_taylor_rod(rod, dx, l0=0.0)
+
+
+def test_undeformed_length_is_the_rod_behind_the_plastic_front():
+    """A 20-plane rod whose lowest 7 planes yielded (mean eps_p >= 0.2 %) and whose two
+    top planes yielded a little at the free end: X = L_f - 7 dx = 13 dx exactly (the rear
+    planes are behind the front, as on a recovered rod they keep their diameter)."""
+    dx, length = 0.5e-3, 10e-3
+    rod = cartesian_rod(R0, length, dx)
+    plane = np.floor(rod[:, 2] / dx).astype(int)
+    eps = np.where(plane < 7, 0.3 / (plane + 1.0), 0.0)   # 0.3 ... 0.0375: all above 0.2 %
+    eps[plane >= 18] = 0.003                              # the rear end's small yielding
+    m = measure_taylor_rod(rod, dx, l0=length, plastic_strain=eps)
+    assert m.final_length_mm == pytest.approx(10.0, abs=1e-9)
+    assert m.undeformed_length_mm == pytest.approx(13 * dx / MM, abs=1e-9)
+    # the threshold is the bin's mean: a plane at a mean just below 0.2 % ends the front
+    eps[plane == 4] = np.where(np.arange((plane == 4).sum()) % 2 == 0, 0.0039, 0.0)
+    m = measure_taylor_rod(rod, dx, l0=length, plastic_strain=eps)
+    assert m.undeformed_length_mm == pytest.approx(16 * dx / MM, abs=1e-9)
+    # no plastic strain given: X unknown; an unyielded rod: X = L_f; a fully yielded one: 0
+    assert math.isnan(measure_taylor_rod(rod, dx).undeformed_length_mm)
+    zero = measure_taylor_rod(rod, dx, plastic_strain=np.zeros(len(rod)))
+    assert zero.undeformed_length_mm == pytest.approx(zero.final_length_mm)
+    full = measure_taylor_rod(rod, dx, plastic_strain=np.full(len(rod), 0.01))
+    assert full.undeformed_length_mm == 0.0
+    # every plane yielded and the top one stretched 0.3 dx up: L_f = 20.3 dx, the front at
+    # 20 dx, so 0.3 dx lies behind it: below half a spacing, not resolved, X = 0
+    high = rod.copy()
+    high[plane == 19, 2] += 0.3 * dx
+    m = measure_taylor_rod(high, dx, plastic_strain=np.full(len(rod), 0.01))
+    assert m.final_length_mm == pytest.approx(10.0 + 0.3 * dx / MM, abs=1e-9)
+    assert m.undeformed_length_mm == 0.0
+    with pytest.raises(ValueError, match="plastic_strain must have shape"):
+        measure_taylor_rod(rod, dx, plastic_strain=eps[:-1])
+
+
+def test_plastic_strain_follows_the_mask():
+    dx, length = 0.5e-3, 10e-3
+    rod = cartesian_rod(R0, length, dx)
+    eps = np.where(rod[:, 2] < 3e-3, 0.05, 0.0)   # 6 planes yielded: X = 10 - 3 = 7 mm
+    extra = np.column_stack([np.zeros(5), np.zeros(5), np.full(5, 20e-3)])  # masked away
+    both = np.vstack([rod, extra])
+    m = measure_taylor_rod(both, dx, mask=np.arange(len(both)) < len(rod),
+                           plastic_strain=np.concatenate([eps, np.ones(5)]))
+    assert m.undeformed_length_mm == pytest.approx(7.0, abs=1e-9)

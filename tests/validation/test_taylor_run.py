@@ -10,7 +10,7 @@ from solver.cli import main
 from solver.config import CaseError
 from solver.geometry import PROJECTILE, build_particles, wall_reach
 from solver.stopping import REST_KE_FRACTION, RodAtRest
-from solver.validation.taylor_run import matching_shot, taylor_case
+from solver.validation.taylor_run import matching_shot, taylor_case, taylor_yield_mpa
 
 STEEL = "Steel4340-JC1985"
 
@@ -70,6 +70,19 @@ def test_matching_shot():
     # the strength-only variant of the same lot is compared with the same shots
     assert matching_shot(taylor_case("Al6061-T6-JC1985-no-failure", 373.0, 23.47, 7.62,
                                      spacing_mm=1.0)) == al
+
+
+def test_a_material_file_is_matched_through_its_base(tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "hot.toml").write_text(f'name = "hot"\nbase = "{STEEL}"\nsource = "t"\n'
+                                       "taylor_quinney = 0.0\n")
+    (tmp_path / "hotter.toml").write_text('name = "hotter"\nbase = "hot.toml"\nsource = "t"\n')
+    (tmp_path / "alone.toml").write_text((tmp_path / "hot.toml").read_text()
+                                         .replace(f'base = "{STEEL}"', 'base = "OFHC-Cu"'))
+    ref = matching_shot(taylor_case(STEEL, 208.0, 25.4, 7.62))
+    assert matching_shot(taylor_case("hot.toml", 208.0, 25.4, 7.62)) == ref
+    assert matching_shot(taylor_case("hotter.toml", 208.0, 25.4, 7.62)) == ref
+    assert matching_shot(taylor_case("alone.toml", 208.0, 25.4, 7.62)) is None
 
 
 class _Domain:
@@ -138,7 +151,8 @@ def test_coarse_taylor_run_through_the_cli(tmp_path, capsys):
     res = json.loads(capsys.readouterr().out)
     for key in ("final_length_mm", "mushroom_diameter_mm", "w_mm", "energy_error", "particles",
                 "wall_s", "profile", "v0", "material", "l0_mm", "d0_mm", "spacing_mm", "status",
-                "end_time_us", "measured", "final_length_anvil_mm", "face_offset_mm"):
+                "end_time_us", "measured", "final_length_anvil_mm", "face_offset_mm",
+                "undeformed_length_mm", "taylor_yield_mpa"):
         assert key in res, key
     assert res["material"] == STEEL and res["v0"] == 208.0 and res["spacing_mm"] == 1.0
     assert res["status"] in ("stopped", "rebound")
@@ -151,6 +165,12 @@ def test_coarse_taylor_run_through_the_cli(tmp_path, capsys):
     shot = res["measured"]
     assert shot["lf_mm"] == pytest.approx(22.479) and shot["dm_mm"] == pytest.approx(11.1)
     assert shot["lf_diff_pct"] == pytest.approx(100 * (res["final_length_mm"] / 22.479 - 1))
+    # the rear part behind the plastic front, and Taylor's estimate of run and shot alike
+    assert 0.0 < res["undeformed_length_mm"] < res["final_length_mm"]
+    assert shot["xf_mm"] == pytest.approx(8.3)
+    assert res["taylor_yield_mpa"] == pytest.approx(taylor_yield_mpa(
+        7850.0, 208.0, 25.4, res["final_length_mm"], res["undeformed_length_mm"]), rel=1e-9)
+    assert shot["taylor_yield_mpa"] == pytest.approx(886.5, abs=0.1)
     # a normal run file, its case the anvil case
     from solver.io import open_run
 
@@ -185,3 +205,15 @@ def test_taylor_cli_bad_input_is_one_line_and_exit_2(capsys, argv, words):
     assert rc == 2
     assert err.count("\n") == 1 and err.startswith("error")
     assert words in err
+
+
+def test_taylor_yield_mpa_by_hand_and_where_undefined():
+    """Taylor (1948): Y = rho V^2 (L0 - X) / (2 (L0 - L_f) ln(L0 / X)); the 208 m/s 4340
+    shot (rho 7830, L0 25.4, L_f 22.479, X 8.3 mm): 7830 * 208^2 * 17.1e-3 /
+    (2 * 2.921e-3 * ln(25.4 / 8.3)) = 5.79275e6 / 6.53424e-3 Pa = 886.5 MPa."""
+    by_hand = 7830 * 208**2 * 17.1e-3 / (2 * 2.921e-3 * math.log(25.4 / 8.3)) / 1e6
+    assert taylor_yield_mpa(7830.0, 208.0, 25.4, 22.479, 8.3) == pytest.approx(by_hand,
+                                                                               rel=1e-12)
+    assert by_hand == pytest.approx(886.5, abs=0.2)
+    for x in (0.0, math.nan, 23.0, 25.4):   # all yielded, unknown, X > L_f, X = L0
+        assert math.isnan(taylor_yield_mpa(7830.0, 208.0, 25.4, 22.479, x))

@@ -161,3 +161,20 @@ def test_write_report_with_figures(tmp_path):
                  "taylor_spacing_study.png", "v50_residual_velocity.png"):
         assert (figs / name).stat().st_size > 1000, name
         assert f"(figures/validation/{name})" in text
+
+
+def test_miss_reason_sets_the_runs_taylor_yield_stress_beside_the_shots():
+    e = _by_name(build_suite(QUICK))["taylor-4340-L25.4-V208"]
+    c = scoring.Comparison("lf", "L_f (mm)", 21.0, 22.479, 3.0)
+    result = {"status": "stopped", "taylor_yield_mpa": 700.0, "undeformed_length_mm": 7.0,
+              "measured": {"taylor_yield_mpa": 886.5, "xf_mm": 8.3}}
+    why = scoring.miss_reason(e, c, result)
+    # 100 (700 / 886.5 - 1) = -21.0 %
+    assert "700 MPa against the shot's 886 MPa (-21 %; X 7.00 mm against 8.30 mm)" in why
+    # either one unknown (a rod that yielded through, a shot without X): nothing said
+    for missing in ({**result, "taylor_yield_mpa": None},
+                    {**result, "measured": {"taylor_yield_mpa": None, "xf_mm": None}}):
+        assert "Taylor's" not in scoring.miss_reason(e, c, missing)
+    # a footprint's miss does not carry it
+    assert "Taylor's" not in scoring.miss_reason(
+        e, scoring.Comparison("dm", "D_m (mm)", 13.0, 11.1, 6.0), result)
