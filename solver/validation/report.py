@@ -31,6 +31,11 @@ from solver.validation.suite import (
 FIGURES_DIR = "figures/validation"
 #: PNG resolution
 DPI = 110
+#: where the Taylor misses are taken apart, one change at a time (said below the misses)
+TAYLOR_MISSES_NOTE = (
+    "What makes the Taylor misses, one change at a time (the wall, failure, heating, the rate "
+    "term, the spacing, the kernel-gradient correction), and Taylor's (1948) yield stress of "
+    "runs and shots: docs/taylor_misses.md (`benchmarks/taylor_sensitivity.py`).")
 
 
 def _f(value, fmt: str = ".2f") -> str:
@@ -323,7 +328,9 @@ def write_report(pairs, path: str | Path, *, command: str, settings, sph_paramet
                   "Commands (each run a run file in `--out`):", "", commands_list(plates), ""]
     misses = missed_goals(pairs, study)
     lines += ["## Goals missed, and why", "",
-              *(misses or ["None of the finished experiments misses its goal."]), ""]
+              *(misses or ["None of the finished experiments misses its goal."]), "",
+              *([TAYLOR_MISSES_NOTE, ""] if any(m.startswith("- `taylor") for m in misses)
+                else [])]
     not_run = [e.name for e, r in pairs if r is None]
     if not_run:
         lines += ["## Not run yet", "", "Run `python -m solver validate` again for: "

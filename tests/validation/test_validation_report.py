@@ -155,6 +155,14 @@ def test_write_report_with_figures(tmp_path):
     assert named["taylor-4340-L25.4-V208"].command in text
     assert "## Goals missed, and why" in text and "+5.0 % (goal 3 %)" in text
     assert "-20.0 % (goal 15 %)" in text
+    assert report.TAYLOR_MISSES_NOTE in text  # a Taylor shot missed: where it is taken apart
+    plates_only = [(e, records.get(e.name) if e.kind == "ballistic-limit" else None)
+                   for e in suite]
+    other = report.write_report(plates_only, tmp_path / "other" / "validation.md",
+                                command="cmd", settings=QUICK, code_key="0123456789abcdef",
+                                sph_parameters=sph_parameters(build_case(suite[0])))
+    assert "-20.0 % (goal 15 %)" in other.read_text()
+    assert report.TAYLOR_MISSES_NOTE not in other.read_text()
     assert "## Not run yet" in text and "`taylor-4340-L12.7-V282`" in text
     figs = tmp_path / "docs" / "figures" / "validation"
     for name in ("taylor_4340_lf_over_l0.png", "taylor_4340_L25.4_profiles.png",
