@@ -18,9 +18,10 @@ The summary (text, or one JSON object with ``--json``; NaN becomes null):
 footprint diameter at the anvil), ``w_mm`` (the diameter at 0.2 L0 from the impact face),
 ``undeformed_length_mm`` (X, the rear part behind the plastic front) and ``taylor_yield_mpa``
 (Taylor's 1948 dynamic yield stress of the computed L_f and X), ``energy_error``,
-``particles``, ``wall_s``, ``profile`` (``z_mm``, ``radius_mm``), ``v0``, ``material``,
-``l0_mm``, ``d0_mm``, ``spacing_mm``, ``status`` (``stopped``, ``rebound`` or ``unfinished``),
-``end_time_us``, ``measured`` (the shot's Lf, Dm, W, X in mm and our differences in per cent,
+``particles``, ``failed_particles`` (the rod's particles with damage 1 at the end),
+``wall_s``, ``profile`` (``z_mm``, ``radius_mm``), ``v0``, ``material``, ``l0_mm``, ``d0_mm``,
+``spacing_mm``, ``status`` (``stopped``, ``rebound`` or ``unfinished``), ``end_time_us``,
+``measured`` (the shot's Lf, Dm, W, X in mm and our differences in per cent,
 and Taylor's yield stress of the shot, or null) and a few more. ``--out FILE.h5`` also writes a
 normal run file. Exit codes: 0 done, 2 bad input or an unstable run (one ``error:`` line).
 """

@@ -200,6 +200,7 @@ class TaylorResult:
     shot: object | None  # solver.validation.data.TaylorShot
     stop_reason: str | None
     density: float = math.nan  # the rod material's initial density (kg/m^3)
+    failed_particles: int = 0  # rod particles fully failed (damage >= 1) at the end
 
     @property
     def taylor_yield_mpa(self) -> float:
@@ -230,6 +231,7 @@ class TaylorResult:
             "face_offset_mm": m.face_offset_mm,
             "energy_error": s.energy_error,
             "particles": s.particles,
+            "failed_particles": self.failed_particles,
             "steps": s.steps,
             "wall_s": s.wall_s,
             "end_time_us": s.end_time_us,
@@ -293,8 +295,10 @@ def run_taylor(case: Case, *, progress: bool = False, on_snapshot=None, on_step=
     measures = measure_taylor_rod(p.x, case.resolution.spacing, l0=case.projectile.length,
                                   mask=p.body == PROJECTILE, plastic_strain=p.eps_p,
                                   quarter=case.run.quarter)
+    rod = p.body == PROJECTILE
     return TaylorResult(case, summary, measures, matching_shot(case), run.stop_reason,
-                        float(get_material(case.projectile.material).density))
+                        float(get_material(case.projectile.material).density),
+                        int(np.count_nonzero(p.damage[rod] >= 1.0)))
 
 
 __all__ = ["TaylorResult", "compare_with_shot", "default_end_us", "final_length_from_anvil",

@@ -152,7 +152,7 @@ def test_coarse_taylor_run_through_the_cli(tmp_path, capsys):
     for key in ("final_length_mm", "mushroom_diameter_mm", "w_mm", "energy_error", "particles",
                 "wall_s", "profile", "v0", "material", "l0_mm", "d0_mm", "spacing_mm", "status",
                 "end_time_us", "measured", "final_length_anvil_mm", "face_offset_mm",
-                "undeformed_length_mm", "taylor_yield_mpa"):
+                "undeformed_length_mm", "taylor_yield_mpa", "failed_particles"):
         assert key in res, key
     assert res["material"] == STEEL and res["v0"] == 208.0 and res["spacing_mm"] == 1.0
     assert res["status"] in ("stopped", "rebound")
@@ -165,6 +165,7 @@ def test_coarse_taylor_run_through_the_cli(tmp_path, capsys):
     shot = res["measured"]
     assert shot["lf_mm"] == pytest.approx(22.479) and shot["dm_mm"] == pytest.approx(11.1)
     assert shot["lf_diff_pct"] == pytest.approx(100 * (res["final_length_mm"] / 22.479 - 1))
+    assert 0 <= res["failed_particles"] < res["particles"]
     # the rear part behind the plastic front, and Taylor's estimate of run and shot alike
     assert 0.0 < res["undeformed_length_mm"] < res["final_length_mm"]
     assert shot["xf_mm"] == pytest.approx(8.3)
@@ -217,3 +218,20 @@ def test_taylor_yield_mpa_by_hand_and_where_undefined():
     assert by_hand == pytest.approx(886.5, abs=0.2)
     for x in (0.0, math.nan, 23.0, 25.4):   # all yielded, unknown, X > L_f, X = L0
         assert math.isnan(taylor_yield_mpa(7830.0, 208.0, 25.4, 22.479, x))
+
+
+def test_failed_particles_count_the_rods_failure(capsys):
+    """The 373 m/s 6061-T6 shot at 1 mm (253 particles): the library set's failure constants
+    break the rod's foot (many particles at damage 1, the rod shorter); the same set that
+    cannot fail (D1 = 1e6) has none."""
+    counts, lengths = {}, {}
+    for material in ("Al6061-T6-JC1985", "Al6061-T6-JC1985-no-failure"):
+        rc = main(["taylor", "--material", material, "--v0", "373", "--length-mm", "23.47",
+                   "--diameter-mm", "7.62", "--spacing-mm", "1.0", "--quarter", "--json",
+                   "--quiet"])
+        assert rc == 0
+        res = json.loads(capsys.readouterr().out)
+        counts[material], lengths[material] = res["failed_particles"], res["final_length_mm"]
+    assert counts["Al6061-T6-JC1985-no-failure"] == 0
+    assert counts["Al6061-T6-JC1985"] >= 10
+    assert lengths["Al6061-T6-JC1985"] < lengths["Al6061-T6-JC1985-no-failure"]
