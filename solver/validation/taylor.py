@@ -65,7 +65,8 @@ Undeformed length X
     :data:`PLASTIC_THRESHOLD` (0.2 %, the offset that defines a yield strength: a mean radial
     strain of 0.1 %, 8 um on a 7.62 mm rod). Bins above the front that yield a little (the
     short rods' rear ends, where the reflected waves meet the free corner: mean 0.1-0.4 %) do
-    not move it: the recovered rod shows no change of diameter there. X is a whole number of
+    not move it: X is the length behind the plastic zone that grows from the impact face, as
+    the experiments define it. X is a whole number of
     spacings less the top plane's own offset, so it is known to one spacing; below half a
     spacing it is 0 (the rod yielded through). NaN without the plastic strains.
 
