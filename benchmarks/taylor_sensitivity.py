@@ -49,6 +49,16 @@ def variant_files(material: str, folder: Path) -> dict[str, str]:
     return out
 
 
+def num(value, fmt: str) -> str:
+    """A number of the JSON (null: ``-``) formatted."""
+    return "-" if value is None else format(value, fmt)
+
+
+def pct(value) -> str:
+    """A per-cent difference of the JSON (null: ``-``), seven characters wide."""
+    return f"{'-':>7}" if value is None else f"{value:+6.1f}%"
+
+
 def run_taylor(argv: list[str]) -> dict:
     cmd = [sys.executable, "-m", "solver", "taylor", *argv, "--quarter", "--json", "--quiet"]
     done = subprocess.run(cmd, capture_output=True, text=True, check=False)
@@ -87,13 +97,6 @@ def main() -> None:
         for label, argv in runs.items():
             r = run_taylor(argv + rod)
             m = r.get("measured") or {}
-
-            def num(v, fmt):
-                return "-" if v is None else format(v, fmt)
-
-            def pct(v):
-                return f"{'-':>7}" if v is None else f"{v:+6.1f}%"
-
             print(f"{label:<28} {num(r['final_length_mm'], '7.2f')} "
                   f"{pct(m.get('lf_diff_pct'))} "
                   f"{num(r['mushroom_diameter_mm'], '7.2f')} {pct(m.get('dm_diff_pct'))} "
