@@ -128,7 +128,7 @@ from typing import NamedTuple
 import numpy as np
 from numba import njit, prange
 
-from .equations import _reduce, _rows
+from .equations import _rows, chunk_spans, reduce_spans
 from .kernels import SIGMA, kernel_id, kernel_pair, kernel_values
 from .pairs import ERODED
 
@@ -316,10 +316,12 @@ def contact_rate(pairs, f, prm, nchunk=1):
     """
     n_owned, offsets, indices = pairs
     m, body, state = f.m, f.body, f.state
-    buf = np.zeros((nchunk, n_owned, 4))
+    bounds, first, start = chunk_spans(pairs, nchunk)
+    buf = np.zeros((start[nchunk], 4))
     spring = np.zeros(n_owned)  # row i's pairs only: each row is written by one chunk
     for ch in prange(nchunk):
-        lo, hi = _rows(ch, nchunk, n_owned)
+        lo, hi = bounds[ch], bounds[ch + 1]
+        o = start[ch] - first[ch]  # buffer row of row 0 in this chunk's span
         for i in range(lo, hi):
             for k in range(offsets[i], offsets[i + 1]):
                 j = indices[k]
@@ -329,16 +331,16 @@ def contact_rate(pairs, f, prm, nchunk=1):
                 spring[i] += energy if j < n_owned else 0.5 * energy
                 if f0 == 0.0 and f1 == 0.0 and f2 == 0.0:
                     continue
-                buf[ch, i, 0] += f0 / m[i]
-                buf[ch, i, 1] += f1 / m[i]
-                buf[ch, i, 2] += f2 / m[i]
-                buf[ch, i, 3] += 0.5 * power / m[i]
+                buf[o + i, 0] += f0 / m[i]
+                buf[o + i, 1] += f1 / m[i]
+                buf[o + i, 2] += f2 / m[i]
+                buf[o + i, 3] += 0.5 * power / m[i]
                 if j < n_owned:
-                    buf[ch, j, 0] -= f0 / m[j]
-                    buf[ch, j, 1] -= f1 / m[j]
-                    buf[ch, j, 2] -= f2 / m[j]
-                    buf[ch, j, 3] += 0.5 * power / m[j]
-    out = _reduce(buf)
+                    buf[o + j, 0] -= f0 / m[j]
+                    buf[o + j, 1] -= f1 / m[j]
+                    buf[o + j, 2] -= f2 / m[j]
+                    buf[o + j, 3] += 0.5 * power / m[j]
+    out = reduce_spans(buf, first, start, n_owned)
     return out[:, :3].copy(), out[:, 3].copy(), spring
 
 

@@ -132,6 +132,68 @@ def _reduce(buf):
     return out
 
 
+@njit(cache=True, parallel=True)
+def chunk_spans(pairs, nchunk):
+    """How a pair loop splits its rows into chunks and where each adds: (bounds, first, start).
+
+    Chunk c takes the rows bounds[c] <= i < bounds[c + 1], cut so that each holds about the
+    same number of listed pairs (with a half list the last rows have few later neighbours: cut
+    by row count, the two threads' shares of the bench case's pairs differed by 23 %). It adds
+    to its own rows and to their owned neighbours, rows first[c] <= r < first[c] + start[c + 1]
+    - start[c], kept in buffer rows start[c] .. start[c + 1] (row r at start[c] + r - first[c]).
+    With a half list ordered as :func:`solver.sph.neighbours.build_neighbours` orders it, a
+    chunk's neighbours lie in a band past its rows (about a fifth of the rows for the bench
+    case), so the buffers hold some 1.6 n rows for four chunks instead of 4 n, which is what
+    the zeroing and the sum cost. One chunk: bounds [0, n_owned], one span of n_owned rows.
+    """
+    n_owned, offsets, indices = pairs
+    bounds = np.empty(nchunk + 1, np.int64)
+    bounds[0] = 0
+    bounds[nchunk] = n_owned
+    total = offsets[n_owned]
+    for c in range(1, nchunk):
+        row = np.searchsorted(offsets, c * total // nchunk)
+        bounds[c] = min(max(row, bounds[c - 1]), n_owned)
+    first = np.empty(nchunk, np.int64)
+    top = np.empty(nchunk, np.int64)
+    for c in prange(nchunk):
+        lo, hi = bounds[c], bounds[c + 1]
+        a, b = lo, hi
+        if nchunk > 1:
+            for k in range(offsets[lo], offsets[hi]):
+                j = indices[k]
+                if j < n_owned:
+                    if j < a:
+                        a = j
+                    elif j >= b:
+                        b = j + 1
+        first[c] = a
+        top[c] = b
+    start = np.zeros(nchunk + 1, np.int64)
+    for c in range(nchunk):
+        start[c + 1] = start[c] + top[c] - first[c]
+    return bounds, first, start
+
+
+@njit(cache=True, parallel=True)
+def reduce_spans(buf, first, start, n):
+    """Sum the chunks' packed buffers of :func:`chunk_spans` -> (n, k), chunk by chunk in order.
+
+    The same sums as :func:`_reduce` of full-size buffers to the last bit: a chunk that does
+    not reach a row only ever added +0.0 to it.
+    """
+    nchunk = first.shape[0]
+    k = buf.shape[1]
+    out = np.zeros((n, k))
+    for i in prange(n):
+        for c in range(nchunk):
+            r = i - first[c]
+            if 0 <= r < start[c + 1] - start[c]:
+                for a in range(k):
+                    out[i, a] += buf[start[c] + r, a]
+    return out
+
+
 @njit(cache=True, parallel=True, error_model="numpy")
 def correction_matrix(pairs, f, kid, nchunk=1):
     """Kernel-gradient correction B_i = (sum_j V_j (x_j - x_i) (x) grad_i W_ij)^-1 [Bonet1999].
@@ -147,9 +209,11 @@ def correction_matrix(pairs, f, kid, nchunk=1):
     """
     n_owned, offsets, indices = pairs
     x, m, rho, h, body, state = f.x, f.m, f.rho, f.h, f.body, f.state
-    buf = np.zeros((nchunk, n_owned, 6))
+    bounds, first, start = chunk_spans(pairs, nchunk)
+    buf = np.zeros((start[nchunk], 6))
     for c in prange(nchunk):
-        lo, hi = _rows(c, nchunk, n_owned)
+        lo, hi = bounds[c], bounds[c + 1]
+        o = start[c] - first[c]  # buffer row of row 0 in this chunk's span
         for i in range(lo, hi):
             for k in range(offsets[i], offsets[i + 1]):
                 j = indices[k]
@@ -163,10 +227,10 @@ def correction_matrix(pairs, f, kid, nchunk=1):
                 # (x_j - x_i) (x) grad_i W = -g d (x) d, the same for both ends of the pair
                 dd = (d0 * d0, d1 * d1, d2 * d2, d0 * d1, d1 * d2, d2 * d0)
                 for a in range(6):
-                    buf[c, i, a] -= m[j] / rho[j] * g * dd[a]
+                    buf[o + i, a] -= m[j] / rho[j] * g * dd[a]
                     if j < n_owned:
-                        buf[c, j, a] -= m[i] / rho[i] * g * dd[a]
-    M6 = _reduce(buf)
+                        buf[o + j, a] -= m[i] / rho[i] * g * dd[a]
+    M6 = reduce_spans(buf, first, start, n_owned)
     B = np.zeros((n_owned, 3, 3))
     lam_min = CORRECTION_MIN_EIGENVALUE
     for c in prange(nchunk):
@@ -275,12 +339,14 @@ def kinematics(pairs, f, B, use_correction, kid, nchunk=1, slot=None, cracks=Fal
     for i in range(n_owned):
         if slots[i] >= n_slot:
             n_slot = slots[i] + 1
-    buf = np.zeros((nchunk, n_owned, 9))
+    bounds, first, start = chunk_spans(pairs, nchunk)
+    buf = np.zeros((start[nchunk], 9))
     kg = np.zeros((nchunk, n_slot, 5))
     nrm = f.normal
-    cb = np.zeros((nchunk, n_owned if cracks else 0, 3))
+    cb = np.zeros((start[nchunk] if cracks else 0, 3))
     for c in prange(nchunk):
-        lo, hi = _rows(c, nchunk, n_owned)
+        lo, hi = bounds[c], bounds[c + 1]
+        o = start[c] - first[c]  # buffer row of row 0 in this chunk's span
         for i in range(lo, hi):
             bi = body[i]
             si = state[i]
@@ -305,13 +371,13 @@ def kinematics(pairs, f, B, use_correction, kid, nchunk=1, slot=None, cracks=Fal
                 if si | sj:
                     if cracks:  # crack-colour gradient
                         if sj & gone and not si & ERODED:
-                            cb[c, i, 0] += vj * g0
-                            cb[c, i, 1] += vj * g1
-                            cb[c, i, 2] += vj * g2
+                            cb[o + i, 0] += vj * g0
+                            cb[o + i, 1] += vj * g1
+                            cb[o + i, 2] += vj * g2
                         if si & gone and not sj & ERODED and j < n_owned:
-                            cb[c, j, 0] -= vi * g0
-                            cb[c, j, 1] -= vi * g1
-                            cb[c, j, 2] -= vi * g2
+                            cb[o + j, 0] -= vi * g0
+                            cb[o + j, 1] -= vi * g1
+                            cb[o + j, 2] -= vi * g2
                     if (si | sj) & ERODED or _opens(f, i, j, d0, d1, d2, r):
                         continue
                 qj = slots[j] if j < n_owned else -1
@@ -348,23 +414,23 @@ def kinematics(pairs, f, B, use_correction, kid, nchunk=1, slot=None, cracks=Fal
                 l8 += mj * p[8]
                 if j < n_owned:
                     for a in range(9):
-                        buf[c, j, a] += m[i] * p[a]
-            buf[c, i, 0] += l0
-            buf[c, i, 1] += l1
-            buf[c, i, 2] += l2
-            buf[c, i, 3] += l3
-            buf[c, i, 4] += l4
-            buf[c, i, 5] += l5
-            buf[c, i, 6] += l6
-            buf[c, i, 7] += l7
-            buf[c, i, 8] += l8
-    L = _reduce(buf).reshape((n_owned, 3, 3))
+                        buf[o + j, a] += m[i] * p[a]
+            buf[o + i, 0] += l0
+            buf[o + i, 1] += l1
+            buf[o + i, 2] += l2
+            buf[o + i, 3] += l3
+            buf[o + i, 4] += l4
+            buf[o + i, 5] += l5
+            buf[o + i, 6] += l6
+            buf[o + i, 7] += l7
+            buf[o + i, 8] += l8
+    L = reduce_spans(buf, first, start, n_owned).reshape((n_owned, 3, 3))
     for i in prange(n_owned):
         L[i] /= rho[i]
     if use_correction:
         for i in prange(n_owned):
             L[i] = L[i] @ B[i].T  # sum_j dv_a (B grad)_b = sum_c (sum_j dv_a grad_c) B_bc
-    return L, _reduce(kg), _reduce(cb)
+    return L, _reduce(kg), reduce_spans(cb, first, start, n_owned if cracks else 0)
 
 
 @njit(cache=True)
@@ -708,9 +774,11 @@ def momentum_rate(pairs, f, sigma, R, visc, rate, prm, kid, nchunk=1, B=None):
         A9 = np.zeros((0, 9))
         A = _stress_over_rho2(sigma, rho)
     inv_w_dx = 1.0 / w_shape(1.0 / h_factor, kid)
-    buf = np.zeros((nchunk, n_owned, 5))  # ax, ay, az, AV heat, artificial-stress work
+    bounds, first, start = chunk_spans(pairs, nchunk)
+    buf = np.zeros((start[nchunk], 5))  # ax, ay, az, AV heat, artificial-stress work
     for ch in prange(nchunk):
-        lo, hi = _rows(ch, nchunk, n_owned)
+        lo, hi = bounds[ch], bounds[ch + 1]
+        o = start[ch] - first[ch]  # buffer row of row 0 in this chunk's span
         for i in range(lo, hi):
             for k in range(offsets[i], offsets[i + 1]):
                 j = indices[k]
@@ -781,19 +849,19 @@ def momentum_rate(pairs, f, sigma, R, visc, rate, prm, kid, nchunk=1, B=None):
                                + vy * (q3 * gx + q1 * gy + q4 * gz)
                                + vz * (q5 * gx + q4 * gy + q2 * gz))
                 mj = m[j]
-                buf[ch, i, 0] += mj * fx
-                buf[ch, i, 1] += mj * fy
-                buf[ch, i, 2] += mj * fz
-                buf[ch, i, 3] += mj * heat_i
-                buf[ch, i, 4] += mj * work
+                buf[o + i, 0] += mj * fx
+                buf[o + i, 1] += mj * fy
+                buf[o + i, 2] += mj * fz
+                buf[o + i, 3] += mj * heat_i
+                buf[o + i, 4] += mj * work
                 if j < n_owned:
                     mi = m[i]
-                    buf[ch, j, 0] -= mi * fx
-                    buf[ch, j, 1] -= mi * fy
-                    buf[ch, j, 2] -= mi * fz
-                    buf[ch, j, 3] += mi * heat_j
-                    buf[ch, j, 4] += mi * work
-    out = _reduce(buf)
+                    buf[o + j, 0] -= mi * fx
+                    buf[o + j, 1] -= mi * fy
+                    buf[o + j, 2] -= mi * fz
+                    buf[o + j, 3] += mi * heat_j
+                    buf[o + j, 4] += mi * work
+    out = reduce_spans(buf, first, start, n_owned)
     return out[:, :3].copy(), out[:, 3] + out[:, 4], out[:, 3].copy()
 
 

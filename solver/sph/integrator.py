@@ -75,12 +75,14 @@ PHASES = ("neighbours", "forces", "material", "integration")
 _NO_VISC = np.zeros(0)  # the Monaghan form reads no per-particle AV state
 _NO_RATE = np.zeros((0, 6))
 
-#: owned particles a numba thread must have before a step uses it: every parallel region of a
-#: step (about 15) waits at its barrier for its slowest thread, which on a shared machine the OS
-#: may have descheduled. On 2 cores at load 3.5-4.2 (docs/performance.md) 2 threads were slower
-#: than 1 at every size measured (3.4x at 5,265 particles, 2x at 42,150, 1.6x at 101,860); the
-#: issue's idle-machine bench ran 101,860 particles on 2 threads, which this count keeps
-PARTICLES_PER_THREAD = 50_000
+#: owned particles a numba thread must have before a step uses it. On an idle 2-core machine
+#: 2 threads beat 1 at every size measured (docs/performance.md: 1.35x at 664 particles, 1.5x
+#: at 4,465, the pair loops 1.85x at 20,688), so a step uses all of numba's threads but for the
+#: smallest sets. Every parallel region (about 15 a step) waits for its slowest thread: on a
+#: shared, loaded machine 2 threads were slower than 1 (3.4x at 5,265 particles at load 3.5-4.2),
+#: and there ``NUMBA_NUM_THREADS=1`` is the user's bound. The thread count changes how the pair
+#: loops' per-chunk sums are grouped, so results differ between thread counts by round-off.
+PARTICLES_PER_THREAD = 300
 
 
 def thread_count(n_owned: int, most: int) -> int:
@@ -293,7 +295,10 @@ class Solver:
         if self.ghosts is not None:
             self.ghosts.select(p, radius, halo=self.domain.halo_rows(p))
         x, h, body = self._gather(p, ("x", "h", "body"))
-        self.neighbours = NeighbourList(len(p), *build_neighbours(x, h, len(p), self._skin))
+        last = self.neighbours  # its longest row: the new list's likely row length
+        longest = int(np.diff(last.offsets).max(initial=0)) + 8 if last is not None else None
+        self.neighbours = NeighbourList(len(p), *build_neighbours(x, h, len(p), self._skin,
+                                                                  capacity=longest))
         self._slots = equations.contact_slots(self.neighbours, body)
         self._near = np.flatnonzero(self._slots >= 0)
         # only the surface law reads the normals and their flatness: no slots, no colour sums

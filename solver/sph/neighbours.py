@@ -94,7 +94,7 @@ def _compact(buf, counts, offsets):
     offsets[0] = 0
     for i in range(n):
         offsets[i + 1] = offsets[i] + counts[i]
-    indices = np.empty(offsets[n], np.int32)
+    indices = np.empty(offsets[n], np.uint32)
     for i in prange(n):
         o = offsets[i]
         for k in range(counts[i]):
@@ -103,7 +103,8 @@ def _compact(buf, counts, offsets):
 
 
 def build_neighbours(x: np.ndarray, h: np.ndarray, n_owned: int | None = None,
-                     skin: float = 0.0, half: bool = True) -> tuple[np.ndarray, np.ndarray]:
+                     skin: float = 0.0, half: bool = True,
+                     capacity: int | None = None) -> tuple[np.ndarray, np.ndarray]:
     """CSR neighbour list of the first ``n_owned`` particles among all rows of ``x``.
 
     Parameters
@@ -120,13 +121,21 @@ def build_neighbours(x: np.ndarray, h: np.ndarray, n_owned: int | None = None,
         True (what the pair loops of :mod:`.equations` and :mod:`.contact` take): each pair of
         owned particles once, in the row of the lower index; an owned-ghost pair in the owned
         row. False: the full list (j in i's row and i in j's).
+    capacity : int, optional
+        The row length to try first, e.g. the longest row of the last list (the solver passes
+        it): a row longer than the try makes the search run a second time, and the default
+        guess from the mean cell occupancy is short wherever rows are longer than average (a
+        half list's rows beside mirror ghosts list all of those; the quarter model's search ran
+        twice at every rebuild, 10 % of its step). Any value gives the same list.
 
     Returns
     -------
     offsets : (n_owned + 1,) int64
         Row ``i`` has neighbours ``indices[offsets[i]:offsets[i+1]]``.
-    indices : (offsets[-1],) int32
-        Neighbour indices into all N rows (ghosts included).
+    indices : (offsets[-1],) uint32
+        Neighbour indices into all N rows (ghosts included). Unsigned, so that numba's pair
+        loops index with them without the wrap-around test of a negative index (6-9 % of the
+        loops' time, docs/performance.md).
     """
     x = np.ascontiguousarray(x, dtype=np.float64)
     h = np.ascontiguousarray(h, dtype=np.float64)
@@ -138,9 +147,11 @@ def build_neighbours(x: np.ndarray, h: np.ndarray, n_owned: int | None = None,
         raise ValueError(f"n_owned = {n_owned} outside [0, {n}]")
     if skin < 0:
         raise ValueError(f"skin must be non-negative, got {skin}")
+    if n > np.iinfo(np.uint32).max:
+        raise ValueError(f"{n} rows: the neighbour list indexes at most 2**32 - 1")
     offsets = np.zeros(n_owned + 1, np.int64)
     if n == 0 or n_owned == 0:
-        return offsets, np.zeros(0, np.int64)
+        return offsets, np.zeros(0, np.uint32)
     if not np.all(np.isfinite(x)):
         raise ValueError("non-finite particle positions")
     cell = (SUPPORT * float(h.max()) + skin) / CELLS_PER_REACH
@@ -152,11 +163,13 @@ def build_neighbours(x: np.ndarray, h: np.ndarray, n_owned: int | None = None,
         dims = np.floor(extent / cell).astype(np.int64) + 1
     cell_start, members, cell_id = _bin_particles(x, cell, origin, dims)
     # capacity guess: the search sphere (radius = span cells) holds ~4.19 span^3 cells' worth
-    occupied = max(int(np.count_nonzero(np.diff(cell_start))), 1)
-    capacity = int(1.5 * 4.19 * CELLS_PER_REACH**3 * n / occupied / (2 if half else 1)) + 16
+    if capacity is None or capacity < 1:
+        occupied = max(int(np.count_nonzero(np.diff(cell_start))), 1)
+        capacity = int(1.5 * 4.19 * CELLS_PER_REACH**3 * n / occupied / (2 if half else 1)) + 16
+    capacity = int(capacity)
     counts = np.zeros(n_owned, np.int64)
     while True:
-        buf = np.empty((n_owned, capacity), np.int32)
+        buf = np.empty((n_owned, capacity), np.uint32)
         _search(x, h, n_owned, skin, half, CELLS_PER_REACH, dims, cell_start, members, cell_id,
                 buf, counts)
         if counts.max() <= capacity:

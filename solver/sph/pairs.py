@@ -39,7 +39,7 @@ class NeighbourList(NamedTuple):
         Rows with a list of their own; later rows of the arrays are ghosts.
     offsets : ndarray of int64, shape (n_owned + 1,)
         Row ``i``'s neighbours are ``indices[offsets[i]:offsets[i + 1]]``.
-    indices : ndarray of int64
+    indices : ndarray of uint32
         Neighbour rows (owned or ghost), from :func:`solver.sph.neighbours.build_neighbours`.
     """
 

@@ -124,6 +124,34 @@ def test_chunked_accumulation_equals_serial():
             assert np.allclose(a, b, rtol=0, atol=1e-12 * np.abs(a).max())
 
 
+def test_chunks_share_the_listed_pairs_and_their_buffers_hold_every_row_they_write():
+    p, pairs = _block(jitter=0.2)
+    n, offsets, indices = pairs
+    longest = int(np.diff(offsets).max())
+    for nchunk in (1, 3, 4, 7):
+        bounds, first, start = eq.chunk_spans(pairs, nchunk)
+        assert bounds[0] == 0 and bounds[-1] == n and np.all(np.diff(bounds) >= 0)
+        # cut by listed pairs, not rows: each chunk within one row of its equal share
+        share = np.diff(offsets[bounds])
+        assert np.abs(share - offsets[-1] / nchunk).max() <= longest
+        assert nchunk == 1 or np.diff(bounds).std() > 0  # a half list's rows are not equal
+        for c in range(nchunk):
+            lo, hi = bounds[c], bounds[c + 1]
+            written = np.concatenate([np.arange(lo, hi), indices[offsets[lo]:offsets[hi]]])
+            written = written[written < n].astype(np.int64)
+            span = start[c + 1] - start[c]
+            assert written.min(initial=first[c]) >= first[c]
+            assert written.max(initial=first[c]) < first[c] + span
+    # the packed sum adds chunk by chunk, so it is the full-size buffers' sum to the last bit
+    rng = np.random.default_rng(3)
+    bounds, first, start = eq.chunk_spans(pairs, 4)
+    packed = rng.normal(size=(start[-1], 2))
+    full = np.zeros((4, n, 2))
+    for c in range(4):
+        full[c, first[c]:first[c] + start[c + 1] - start[c]] = packed[start[c]:start[c + 1]]
+    assert np.array_equal(eq.reduce_spans(packed, first, start, n), eq._reduce(full))
+
+
 def test_stress_force_does_the_work_of_the_stress_power_with_and_without_correction():
     # semi-discrete: sum_i m_i v_i . a_i(stress) = -sum_i m_i sigma_i : L_i / rho_i for any
     # velocities and stresses, with L and the force from the same (corrected or plain) gradient;

@@ -61,3 +61,16 @@ def test_neighbours_match_brute_force_with_ghosts(skin, half):
         expected = {(i, j) for i, j in expected if j > i}
     assert got == expected
     assert idx.max() >= n  # ghosts appear as neighbours
+
+
+@pytest.mark.parametrize("capacity", [1, 9, 400])
+def test_the_row_capacity_to_try_first_does_not_change_the_list(capacity):
+    # too short (a second search), about right, too long: the same list, unsigned indices
+    rng = np.random.default_rng(4)
+    x = rng.uniform(0, 6e-3, size=(250, 3))
+    h = rng.uniform(0.8e-3, 1.2e-3, size=250)
+    off0, idx0 = build_neighbours(x, h, 200, 0.2e-3)
+    off, idx = build_neighbours(x, h, 200, 0.2e-3, capacity=capacity)
+    assert np.diff(off0).max() > 9  # so that 1 and 9 overflow
+    assert np.array_equal(off, off0) and np.array_equal(idx, idx0)
+    assert idx.dtype == np.uint32
