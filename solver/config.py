@@ -62,6 +62,7 @@ Examples
 from __future__ import annotations
 
 import dataclasses
+import functools
 import math
 import tomllib
 from collections.abc import Mapping
@@ -685,11 +686,18 @@ def _check_material(where: str, value) -> None:
         except ValueError as exc:
             raise CaseError(where, f"material file {value!r}: {exc}") from None
         return
-    names = known_materials()
-    if not isinstance(value, str) or normalise_name(value) not in {normalise_name(n)
-                                                                   for n in names}:
+    if not isinstance(value, str) or normalise_name(value) not in _known_normalised():
+        names = known_materials()
         raise CaseError(where, f"unknown material {value!r} (known: {', '.join(sorted(names))}; "
                                "or a .toml material file)")
+
+
+@functools.cache
+def _known_normalised() -> frozenset[str]:
+    """The library's material names as :func:`solver.materials.normalise_name` writes them."""
+    from solver.materials import normalise_name
+
+    return frozenset(normalise_name(n) for n in known_materials())
 
 
 def known_materials() -> tuple[str, ...]:

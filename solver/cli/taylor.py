@@ -33,6 +33,7 @@ import sys
 
 from solver.cli import UsageError
 from solver.cli.run import _jsonable, format_summary, open_writer, sph_param
+from solver.validation.scoring import percent_difference
 
 
 def add_parser(subparsers):
@@ -102,7 +103,7 @@ def format_taylor(result: dict) -> str:
         ours, theirs = result.get("taylor_yield_mpa"), shot.get("taylor_yield_mpa")
         if ours is not None and theirs is not None:
             text += (f"\n  Taylor's yield stress {theirs:.4g} MPa, this run's "
-                     f"{100.0 * (ours - theirs) / theirs:+.1f} %")
+                     f"{percent_difference(ours, theirs):+.1f} %")
     return text
 
 

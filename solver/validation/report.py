@@ -327,10 +327,10 @@ def write_report(pairs, path: str | Path, *, command: str, settings, sph_paramet
                   *fig("v50", "V_r against V0 around each ballistic limit"),
                   "Commands (each run a run file in `--out`):", "", commands_list(plates), ""]
     misses = missed_goals(pairs, study)
+    taylor_missed = missed_goals([(e, r) for e, r in pairs if e.kind == "taylor"], study)
     lines += ["## Goals missed, and why", "",
               *(misses or ["None of the finished experiments misses its goal."]), "",
-              *([TAYLOR_MISSES_NOTE, ""] if any(m.startswith("- `taylor") for m in misses)
-                else [])]
+              *([TAYLOR_MISSES_NOTE, ""] if taylor_missed else [])]
     not_run = [e.name for e, r in pairs if r is None]
     if not_run:
         lines += ["## Not run yet", "", "Run `python -m solver validate` again for: "

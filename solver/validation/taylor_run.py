@@ -30,6 +30,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from solver.config import Case, load_case
+from solver.validation.scoring import percent_difference
 
 #: default spacing: this many particles across the rod's diameter (D0/16: 0.476 mm for the
 #: 7.62 mm rods of the shipped shots)
@@ -149,12 +150,6 @@ def matching_shot(case: Case):
     return None
 
 
-def _pct(value: float, reference: float) -> float:
-    if not (math.isfinite(value) and math.isfinite(reference) and reference != 0):
-        return math.nan
-    return 100.0 * (value - reference) / reference
-
-
 def taylor_yield_mpa(density: float, v0: float, l0_mm: float, lf_mm: float,
                      x_mm: float) -> float:
     """Taylor's (1948) dynamic yield stress (MPa) of a rod, or NaN where it is undefined.
@@ -184,7 +179,7 @@ def compare_with_shot(measures, shot) -> dict:
            "v0": shot.v0, "l0_mm": shot.l0 * 1e3, "d0_mm": shot.d0 * 1e3}
     for name, (ours, theirs) in pairs.items():
         out[f"{name}_mm"] = theirs * 1e3
-        out[f"{name}_diff_pct"] = _pct(ours, theirs * 1e3)
+        out[f"{name}_diff_pct"] = percent_difference(ours, theirs * 1e3)
     out["taylor_yield_mpa"] = taylor_yield_mpa(shot.density, shot.v0, shot.l0 * 1e3,
                                                shot.lf * 1e3, shot.xf * 1e3)
     return out
@@ -292,10 +287,9 @@ def run_taylor(case: Case, *, progress: bool = False, on_snapshot=None, on_step=
                              ke_fraction=rest_ke_fraction)
     summary = run.run(on_snapshot=on_snapshot, on_step=on_step, progress=progress)
     p = run.particles
-    measures = measure_taylor_rod(p.x, case.resolution.spacing, l0=case.projectile.length,
-                                  mask=p.body == PROJECTILE, plastic_strain=p.eps_p,
-                                  quarter=case.run.quarter)
     rod = p.body == PROJECTILE
+    measures = measure_taylor_rod(p.x, case.resolution.spacing, l0=case.projectile.length,
+                                  mask=rod, plastic_strain=p.eps_p, quarter=case.run.quarter)
     return TaylorResult(case, summary, measures, matching_shot(case), run.stop_reason,
                         float(get_material(case.projectile.material).density),
                         int(np.count_nonzero(p.damage[rod] >= 1.0)))
