@@ -10,9 +10,10 @@ Design (see ``docs/hdf5_layout.md``):
   it with file locking off, and trust only what ``/run/progress`` says is committed: the counters
   are written after the data and before each ``flush()``.
 - **Commit order per snapshot:** grow and fill the particle datasets, then the VTKHDF ``Steps``
-  entries and ``NSteps``, then ``/run/progress``, then ``flush()``. A kill at any point leaves the
-  committed snapshots readable; whatever lies past them is ignored by both VTK (``NSteps``) and
-  :func:`solver.io.reader.open_run`, and cut away by :meth:`RunWriter.resume`.
+  entries, ``flush()``, then ``NSteps`` and ``/run/progress``, then ``flush()`` again. A kill at
+  any point leaves the committed snapshots readable; whatever lies past them is ignored by both
+  VTK (``NSteps``) and :func:`solver.io.reader.open_run`, and cut away by
+  :meth:`RunWriter.resume`.
 - **Errors never touch committed data:** the free disk space is checked before a snapshot, and an
   ``OSError`` while writing raises :class:`SnapshotWriteError` without advancing the counters.
 
@@ -371,14 +372,30 @@ class RunWriter:
         layout.append(steps["ConnectivityIdOffsets"], conn_off)
         for name in steps["PointDataOffsets"]:
             layout.append(steps["PointDataOffsets"][name], point_offset)
-        steps.attrs.modify("NSteps", np.int64(k + 1))
         self._flush_series_rows()
         run = f["run"]
         series_rows = self._series_row_count()
         layout.append(run["snapshot_step"], int(step))
         layout.append(run["snapshot_series_rows"], series_rows)
-        run["progress"][:] = np.array([k + 1, series_rows, int(step)], dtype=np.int64)
-        run["heartbeat_unix"][()] = _time.time()
+        self._publish(np.array([k + 1, series_rows, int(step)], dtype=np.int64), k + 1)
+
+    def _publish(self, progress, n_steps: int | None = None) -> None:
+        """Make what was written durable, then the counters that say so: two flushes.
+
+        The counters (``/run/progress`` and VTK's ``NSteps``) are written in place, and HDF5
+        may put them in the file before the metadata of the data they count (its cache writes
+        when it likes, and a flush writes raw data before the superblock): a writer killed in
+        between left a committed snapshot past the file's recorded end ("addr overflow" on
+        reading it; once in 8 kill -9 trials on a loaded machine). Flushing first puts the data,
+        their metadata and the file's end on disk; the counters and the heartbeat then only
+        overwrite fixed-size values in place, in one more flush.
+        """
+        f = self._file
+        f.flush()
+        if n_steps is not None:
+            f["VTKHDF/Steps"].attrs.modify("NSteps", np.int64(n_steps))
+        f["run/progress"][:] = progress
+        f["run/heartbeat_unix"][()] = _time.time()
         f.flush()
 
     def _fail(self, exc, where) -> SnapshotWriteError:
@@ -436,10 +453,9 @@ class RunWriter:
             if self._broken is None:
                 try:
                     self._flush_series_rows()
-                    self._file["run/progress"][layout.PROGRESS_SERIES_ROWS] = (
-                        self._series_row_count())
-                    self._file["run/heartbeat_unix"][()] = _time.time()
-                    self._file.flush()
+                    progress = self._file["run/progress"][:]
+                    progress[layout.PROGRESS_SERIES_ROWS] = self._series_row_count()
+                    self._publish(progress)
                 except (OSError, RuntimeError) as exc:
                     raise self._fail(exc, "writing series rows") from exc
 
@@ -510,6 +526,7 @@ class RunWriter:
     def _write_end(self, f, summary, status, error):
         if self._broken is None:
             self._flush_series_rows()
+            f.flush()  # the rows before the counter that says so (see _publish)
             f["run/progress"][layout.PROGRESS_SERIES_ROWS] = self._series_row_count()
         meta = f["run/meta"].attrs
         meta["summary_json"] = to_json(summary if summary is not None else {})
