@@ -299,7 +299,7 @@ def _pair(i, j, f, prm, zeta):
 
 
 @njit(cache=True, parallel=True, error_model="numpy")
-def contact_rate(pairs, f, prm, nchunk=1):
+def contact_rate(pairs, f, prm, nchunk=1, spans=None):
     """Contact acceleration, damping heat rate and spring energy of the owned rows.
 
     ``pairs`` a half :class:`~solver.sph.pairs.NeighbourList`, ``f`` the
@@ -316,7 +316,9 @@ def contact_rate(pairs, f, prm, nchunk=1):
     """
     n_owned, offsets, indices = pairs
     m, body, state = f.m, f.body, f.state
-    bounds, first, start = chunk_spans(pairs, nchunk)
+    if spans is None:
+        spans = chunk_spans(pairs, nchunk)
+    bounds, first, start = spans
     buf = np.zeros((start[nchunk], 4))
     spring = np.zeros(n_owned)  # row i's pairs only: each row is written by one chunk
     for ch in prange(nchunk):

@@ -145,6 +145,8 @@ def chunk_spans(pairs, nchunk):
     chunk's neighbours lie in a band past its rows (about a fifth of the rows for the bench
     case), so the buffers hold some 1.6 n rows for four chunks instead of 4 n, which is what
     the zeroing and the sum cost. One chunk: bounds [0, n_owned], one span of n_owned rows.
+    They depend on the list and ``nchunk`` only: a pair loop takes them as ``spans`` (the
+    solver's, made once per list) or makes them itself.
     """
     n_owned, offsets, indices = pairs
     bounds = np.empty(nchunk + 1, np.int64)
@@ -195,7 +197,7 @@ def reduce_spans(buf, first, start, n):
 
 
 @njit(cache=True, parallel=True, error_model="numpy")
-def correction_matrix(pairs, f, kid, nchunk=1):
+def correction_matrix(pairs, f, kid, nchunk=1, spans=None):
     """Kernel-gradient correction B_i = (sum_j V_j (x_j - x_i) (x) grad_i W_ij)^-1 [Bonet1999].
 
     ``pairs`` a half :class:`~solver.sph.pairs.NeighbourList` (each pair once), ``f`` the
@@ -209,7 +211,9 @@ def correction_matrix(pairs, f, kid, nchunk=1):
     """
     n_owned, offsets, indices = pairs
     x, m, rho, h, body, state = f.x, f.m, f.rho, f.h, f.body, f.state
-    bounds, first, start = chunk_spans(pairs, nchunk)
+    if spans is None:
+        spans = chunk_spans(pairs, nchunk)
+    bounds, first, start = spans
     buf = np.zeros((start[nchunk], 6))
     for c in prange(nchunk):
         lo, hi = bounds[c], bounds[c + 1]
@@ -296,7 +300,8 @@ def _opens(f, i, j, d0, d1, d2, r):
 
 
 @njit(cache=True, parallel=True, error_model="numpy", fastmath=True)
-def kinematics(pairs, f, B, use_correction, kid, nchunk=1, slot=None, cracks=False):
+def kinematics(pairs, f, B, use_correction, kid, nchunk=1, slot=None, cracks=False,
+               spans=None):
     """Velocity gradient of the owned rows; colour and its gradients where asked for.
 
     L_ab = dv_a/dx_b = (1/rho_i) sum_j m_j (v_j - v_i)_a (B_i grad_i W_ij)_b [Gray2001]; B is
@@ -339,7 +344,9 @@ def kinematics(pairs, f, B, use_correction, kid, nchunk=1, slot=None, cracks=Fal
     for i in range(n_owned):
         if slots[i] >= n_slot:
             n_slot = slots[i] + 1
-    bounds, first, start = chunk_spans(pairs, nchunk)
+    if spans is None:
+        spans = chunk_spans(pairs, nchunk)
+    bounds, first, start = spans
     buf = np.zeros((start[nchunk], 9))
     kg = np.zeros((nchunk, n_slot, 5))
     nrm = f.normal
@@ -730,7 +737,7 @@ def momentum_parameters(params) -> MomentumParameters:
 
 
 @njit(cache=True, parallel=True, error_model="numpy", fastmath=True)
-def momentum_rate(pairs, f, sigma, R, visc, rate, prm, kid, nchunk=1, B=None):
+def momentum_rate(pairs, f, sigma, R, visc, rate, prm, kid, nchunk=1, B=None, spans=None):
     """Acceleration in the symmetric stress form, with AV and artificial stress [Gray2001].
 
         dv_i/dt = sum_j m_j ( sigma_i/rho_i^2 + sigma_j/rho_j^2 + f_ij^n (R_i + R_j)
@@ -774,7 +781,9 @@ def momentum_rate(pairs, f, sigma, R, visc, rate, prm, kid, nchunk=1, B=None):
         A9 = np.zeros((0, 9))
         A = _stress_over_rho2(sigma, rho)
     inv_w_dx = 1.0 / w_shape(1.0 / h_factor, kid)
-    bounds, first, start = chunk_spans(pairs, nchunk)
+    if spans is None:
+        spans = chunk_spans(pairs, nchunk)
+    bounds, first, start = spans
     buf = np.zeros((start[nchunk], 5))  # ax, ay, az, AV heat, artificial-stress work
     for ch in prange(nchunk):
         lo, hi = bounds[ch], bounds[ch + 1]

@@ -204,6 +204,7 @@ class Solver:
         self.time = 0.0
         self.ids = None
         self.neighbours = None
+        self._spans = None
         self._slots = None
         self._normal_slots = None
         self._n = -1  # particles at the last build (-1: not initialised)
@@ -299,6 +300,7 @@ class Solver:
         longest = int(np.diff(last.offsets).max(initial=0)) + 8 if last is not None else None
         self.neighbours = NeighbourList(len(p), *build_neighbours(x, h, len(p), self._skin,
                                                                   capacity=longest))
+        self._spans = None  # the chunks of the new list, made on first use (_chunks)
         self._slots = equations.contact_slots(self.neighbours, body)
         self._near = np.flatnonzero(self._slots >= 0)
         # only the surface law reads the normals and their flatness: no slots, no colour sums
@@ -308,6 +310,18 @@ class Solver:
         self._n = len(p)
         self.rebuilds += 1
         self.timings["neighbours"] += time.perf_counter() - t0
+
+    def _chunks(self) -> tuple[int, tuple]:
+        """The pair loops' chunk count and :func:`.equations.chunk_spans` of the current list.
+
+        The spans depend on the list and the chunk count only, so they are made once per list
+        (and again if the thread count changed), not in every pair loop: a pass over the whole
+        list, 1.9 ms of a 2-thread step of the bench case per loop.
+        """
+        nchunk = equations.n_chunks()
+        if self._spans is None or self._spans[0] != nchunk:
+            self._spans = (nchunk, equations.chunk_spans(self.neighbours, nchunk))
+        return self._spans
 
     def _ensure_neighbours(self, p: Particles, dt: float) -> None:
         """Rebuild unless every particle stays within half the skin until the end of the step.
@@ -354,12 +368,13 @@ class Solver:
         f, _ = self._pair_arrays(p)
         pairs = self.neighbours
         if self.params.use_correction:
-            B = equations.correction_matrix(pairs, f, self._kid, equations.n_chunks())
+            B = equations.correction_matrix(pairs, f, self._kid, *self._chunks())
         else:
             B = np.zeros((0, 3, 3))
         cracks = bool(np.any(f.state & (OPEN | ERODED)))
+        nchunk, spans = self._chunks()
         L, KG, C = equations.kinematics(pairs, f, B, self.params.use_correction, self._kid,
-                                        equations.n_chunks(), self._normal_slots, cracks)
+                                        nchunk, self._normal_slots, cracks, spans)
         p.normal, p.flatness, p.crack = equations.unit_normals(KG, self._normal_slots, C, p.h)
         D, W = equations.strain_rate_and_spin(L)
         rho_dot = equations.continuity_rate(p.rho, L)
@@ -392,16 +407,16 @@ class Solver:
         B = None
         if self.params.use_correction:  # at this stage's positions, every row (ghosts too)
             B6 = tensors.from_matrix(equations.correction_matrix(self.neighbours, f, self._kid,
-                                                                 equations.n_chunks()))
+                                                                 *self._chunks()))
             (B,) = self._gather(_WithArrays(source, correction=B6), ("correction",))
+        nchunk, spans = self._chunks()
         accel, diss, av = equations.momentum_rate(self.neighbours, f, sigma, R, visc, rate,
-                                                  self._momentum, self._kid, equations.n_chunks(),
-                                                  B)
+                                                  self._momentum, self._kid, nchunk, B, spans)
         if self._colour:
             a_c, heat_c, spring = self._colour_contact(source, f)
         else:
             a_c, heat_c, spring = contact.contact_rate(self.neighbours, f, self._contact,
-                                                       equations.n_chunks())
+                                                       nchunk, spans)
         accel += a_c
         if self.wall is not None:
             a_w, heat_w = wall.wall_rate(f.x, f.v, f.m, f.h, f.sound_speed, len(p), self.wall)

@@ -122,6 +122,13 @@ def test_chunked_accumulation_equals_serial():
         m5 = eq.momentum_rate(*args, sigma, R, np.zeros(0), np.zeros((0, 6)), prm, kid, 5)
         for a, b in zip(m1, m5, strict=True):
             assert np.allclose(a, b, rtol=0, atol=1e-12 * np.abs(a).max())
+        # the solver hands the loops the chunks it made once per list: the same sums, bit for bit
+        spans = eq.chunk_spans(pairs, 5)
+        m5s = eq.momentum_rate(*args, sigma, R, np.zeros(0), np.zeros((0, 6)), prm, kid, 5, None,
+                               spans)
+        assert all(np.array_equal(a, b) for a, b in zip(m5, m5s, strict=True))
+        L5s = eq.kinematics(*args, np.zeros((0, 3, 3)), False, kid, 5, None, False, spans)[0]
+        assert np.array_equal(eq.kinematics(*args, np.zeros((0, 3, 3)), False, kid, 5)[0], L5s)
 
 
 def test_chunks_share_the_listed_pairs_and_their_buffers_hold_every_row_they_write():
