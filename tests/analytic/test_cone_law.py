@@ -93,8 +93,12 @@ def test_the_committed_file_is_the_fit_of_the_committed_sweep():
     points = points_from_summary(DEFAULT_FILE.parent / "sweep_summary.csv")
     fit = fit_points(points)
     assert law.sources == tuple(p.case for p in points) and len(points) == 16
-    assert law.theta_ref == pytest.approx(fit.law.theta_ref, abs=1e-9)
-    assert law.slope == pytest.approx(fit.law.slope, abs=1e-12)
+    # the Levenberg-Marquardt minimiser with its finite-difference Jacobian is reproducible to
+    # about sqrt(eps) of each parameter from one machine to another (the committed file and a
+    # refit on another CPU differ by 6.9e-8 and 3.3e-8 relative); one sweep point's cone radius
+    # 0.1 % larger moves them by 4.1e-4 and 9.8e-5
+    assert law.theta_ref == pytest.approx(fit.law.theta_ref, rel=1e-6)
+    assert law.slope == pytest.approx(fit.law.slope, rel=1e-6)
     target, proj = analytic.paper_target(3.0, 7.0), analytic.paper_projectile()
     r = analytic.evaluate("sph-calibrated", target, proj, [675.0])  # the default file
     assert r.cone_radius[0] == pytest.approx(cone_radii(law, [675.0], 3e-3, A_P)[0])
