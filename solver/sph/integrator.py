@@ -367,12 +367,12 @@ class Solver:
         t0 = time.perf_counter()
         f, _ = self._pair_arrays(p)
         pairs = self.neighbours
+        nchunk, spans = self._chunks()
         if self.params.use_correction:
-            B = equations.correction_matrix(pairs, f, self._kid, *self._chunks())
+            B = equations.correction_matrix(pairs, f, self._kid, nchunk, spans)
         else:
             B = np.zeros((0, 3, 3))
         cracks = bool(np.any(f.state & (OPEN | ERODED)))
-        nchunk, spans = self._chunks()
         L, KG, C = equations.kinematics(pairs, f, B, self.params.use_correction, self._kid,
                                         nchunk, self._normal_slots, cracks, spans)
         p.normal, p.flatness, p.crack = equations.unit_normals(KG, self._normal_slots, C, p.h)
@@ -405,11 +405,11 @@ class Solver:
         else:
             visc = _NO_VISC
         B = None
+        nchunk, spans = self._chunks()
         if self.params.use_correction:  # at this stage's positions, every row (ghosts too)
             B6 = tensors.from_matrix(equations.correction_matrix(self.neighbours, f, self._kid,
-                                                                 *self._chunks()))
+                                                                 nchunk, spans))
             (B,) = self._gather(_WithArrays(source, correction=B6), ("correction",))
-        nchunk, spans = self._chunks()
         accel, diss, av = equations.momentum_rate(self.neighbours, f, sigma, R, visc, rate,
                                                   self._momentum, self._kid, nchunk, B, spans)
         if self._colour:
