@@ -71,8 +71,8 @@ class BenchResult:
 
 
 #: the :class:`~solver.sph.SPHParameters` that say which physics a benchmark ran
-PHYSICS = ("kernel", "av", "use_correction", "contact_normal", "contact_friction",
-           "crack_opening", "art_stress_eps", "skin")
+PHYSICS = ("kernel", "av", "use_correction", "correct_ceramics", "contact_normal",
+           "contact_friction", "crack_opening", "art_stress_eps", "skin")
 
 
 def resident_bytes() -> int:

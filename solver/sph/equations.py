@@ -215,26 +215,59 @@ def correction_matrix(pairs, f, kid, nchunk=1, spans=None):
         spans = chunk_spans(pairs, nchunk)
     bounds, first, start = spans
     buf = np.zeros((start[nchunk], 6))
+    vol = m / rho
     for c in prange(nchunk):
         lo, hi = bounds[c], bounds[c + 1]
         o = start[c] - first[c]  # buffer row of row 0 in this chunk's span
         for i in range(lo, hi):
+            # row i's sums in registers, from what rows before it added (the same sums, in the
+            # same order, as adding into the buffer pair by pair)
+            r = o + i
+            s0, s1, s2 = buf[r, 0], buf[r, 1], buf[r, 2]
+            s3, s4, s5 = buf[r, 3], buf[r, 4], buf[r, 5]
+            xi0, xi1, xi2 = x[i, 0], x[i, 1], x[i, 2]
             for k in range(offsets[i], offsets[i + 1]):
                 j = indices[k]
                 if body[j] != body[i] or (state[i] | state[j]) & ERODED:
                     continue
-                d0 = x[i, 0] - x[j, 0]
-                d1 = x[i, 1] - x[j, 1]
-                d2 = x[i, 2] - x[j, 2]
+                d0 = xi0 - x[j, 0]
+                d1 = xi1 - x[j, 1]
+                d2 = xi2 - x[j, 2]
                 g, _w = kernel_pair(math.sqrt(d0 * d0 + d1 * d1 + d2 * d2),
                                     2.0 / (h[i] + h[j]), kid)
+                if g == 0.0:
+                    continue
                 # (x_j - x_i) (x) grad_i W = -g d (x) d, the same for both ends of the pair
-                dd = (d0 * d0, d1 * d1, d2 * d2, d0 * d1, d1 * d2, d2 * d0)
-                for a in range(6):
-                    buf[o + i, a] -= m[j] / rho[j] * g * dd[a]
-                    if j < n_owned:
-                        buf[o + j, a] -= m[i] / rho[i] * g * dd[a]
-    M6 = reduce_spans(buf, first, start, n_owned)
+                a0, a1, a2, a3, a4, a5 = d0 * d0, d1 * d1, d2 * d2, d0 * d1, d1 * d2, d2 * d0
+                wj = vol[j] * g
+                s0 -= wj * a0
+                s1 -= wj * a1
+                s2 -= wj * a2
+                s3 -= wj * a3
+                s4 -= wj * a4
+                s5 -= wj * a5
+                if j < n_owned:
+                    wi = vol[i] * g
+                    q = o + j
+                    buf[q, 0] -= wi * a0
+                    buf[q, 1] -= wi * a1
+                    buf[q, 2] -= wi * a2
+                    buf[q, 3] -= wi * a3
+                    buf[q, 4] -= wi * a4
+                    buf[q, 5] -= wi * a5
+            buf[r, 0], buf[r, 1], buf[r, 2] = s0, s1, s2
+            buf[r, 3], buf[r, 4], buf[r, 5] = s3, s4, s5
+    return moment_inverse(reduce_spans(buf, first, start, n_owned), nchunk)
+
+
+@njit(cache=True, parallel=True, error_model="numpy")
+def moment_inverse(M6, nchunk=1):
+    """B = M^-1 of each row's moment matrix M (Voigt [6]), eigenvalues held >= the floor.
+
+    The inversion of :func:`correction_matrix` (see there); a row of zeros (no neighbours)
+    gets I. Returns (n, 3, 3).
+    """
+    n_owned = M6.shape[0]
     B = np.zeros((n_owned, 3, 3))
     lam_min = CORRECTION_MIN_EIGENVALUE
     for c in prange(nchunk):
@@ -301,7 +334,7 @@ def _opens(f, i, j, d0, d1, d2, r):
 
 @njit(cache=True, parallel=True, error_model="numpy", fastmath=True)
 def kinematics(pairs, f, B, use_correction, kid, nchunk=1, slot=None, cracks=False,
-               spans=None):
+               spans=None, moments=False):
     """Velocity gradient of the owned rows; colour and its gradients where asked for.
 
     L_ab = dv_a/dx_b = (1/rho_i) sum_j m_j (v_j - v_i)_a (B_i grad_i W_ij)_b [Gray2001]; B is
@@ -326,12 +359,16 @@ def kinematics(pairs, f, B, use_correction, kid, nchunk=1, slot=None, cracks=Fal
     owned row the crack-colour gradient C_i = sum_{j crack material or eroded} V_j grad_i W_ij,
     which points from i towards that material (the ``crack`` direction of the next stages;
     eroded particles still mark where material went). Both cost nothing where not asked for.
+    With ``moments``, each owned row's moment matrix M_i of :func:`correction_matrix` as well,
+    over the same pairs as there (those of one body with no eroded end, crack or not), summed
+    in the same order: the same sums to the last bit, without a pair loop of their own.
 
     Returns
     -------
     L : (n_owned, 3, 3) [1/s]
     KG : (number of slots, 5): G [1/m], then the flatness sums [1/m^3... x m^3 = -]
     C : (n_owned, 3) [1/m], or (0, 3) without ``cracks``
+    M6 : (n_owned, 6) Voigt [-], or (0, 6) without ``moments``
     """
     n_owned, offsets, indices = pairs
     x, v, m, rho, h, body, state = f.x, f.v, f.m, f.rho, f.h, f.body, f.state
@@ -351,6 +388,7 @@ def kinematics(pairs, f, B, use_correction, kid, nchunk=1, slot=None, cracks=Fal
     kg = np.zeros((nchunk, n_slot, 5))
     nrm = f.normal
     cb = np.zeros((start[nchunk] if cracks else 0, 3))
+    mb = np.zeros((start[nchunk] if moments else 0, 6))
     for c in prange(nchunk):
         lo, hi = bounds[c], bounds[c + 1]
         o = start[c] - first[c]  # buffer row of row 0 in this chunk's span
@@ -360,6 +398,11 @@ def kinematics(pairs, f, B, use_correction, kid, nchunk=1, slot=None, cracks=Fal
             qi = slots[i]
             vi = m[i] / rho[i]
             l0 = l1 = l2 = l3 = l4 = l5 = l6 = l7 = l8 = 0.0
+            # M_i in registers from what earlier rows added (correction_matrix's order)
+            s0 = s1 = s2 = s3 = s4 = s5 = 0.0
+            if moments:
+                s0, s1, s2 = mb[o + i, 0], mb[o + i, 1], mb[o + i, 2]
+                s3, s4, s5 = mb[o + i, 3], mb[o + i, 4], mb[o + i, 5]
             for k in range(offsets[i], offsets[i + 1]):
                 j = indices[k]
                 if body[j] != bi:
@@ -375,6 +418,24 @@ def kinematics(pairs, f, B, use_correction, kid, nchunk=1, slot=None, cracks=Fal
                 g0, g1, g2 = g * d0, g * d1, g * d2
                 vj = m[j] / rho[j]
                 sj = state[j]
+                if moments and not (si | sj) & ERODED:  # (x_j - x_i) (x) grad_i W = -g d (x) d
+                    a0, a1, a2 = d0 * d0, d1 * d1, d2 * d2
+                    a3, a4, a5 = d0 * d1, d1 * d2, d2 * d0
+                    wj = vj * g
+                    s0 -= wj * a0
+                    s1 -= wj * a1
+                    s2 -= wj * a2
+                    s3 -= wj * a3
+                    s4 -= wj * a4
+                    s5 -= wj * a5
+                    if j < n_owned:
+                        wi = vi * g
+                        mb[o + j, 0] -= wi * a0
+                        mb[o + j, 1] -= wi * a1
+                        mb[o + j, 2] -= wi * a2
+                        mb[o + j, 3] -= wi * a3
+                        mb[o + j, 4] -= wi * a4
+                        mb[o + j, 5] -= wi * a5
                 if si | sj:
                     if cracks:  # crack-colour gradient
                         if sj & gone and not si & ERODED:
@@ -431,20 +492,29 @@ def kinematics(pairs, f, B, use_correction, kid, nchunk=1, slot=None, cracks=Fal
             buf[o + i, 6] += l6
             buf[o + i, 7] += l7
             buf[o + i, 8] += l8
+            if moments:
+                mb[o + i, 0], mb[o + i, 1], mb[o + i, 2] = s0, s1, s2
+                mb[o + i, 3], mb[o + i, 4], mb[o + i, 5] = s3, s4, s5
     L = reduce_spans(buf, first, start, n_owned).reshape((n_owned, 3, 3))
     for i in prange(n_owned):
         L[i] /= rho[i]
     if use_correction:
-        for i in prange(n_owned):
-            L[i] = L[i] @ B[i].T  # sum_j dv_a (B grad)_b = sum_c (sum_j dv_a grad_c) B_bc
-    return L, _reduce(kg), reduce_spans(cb, first, start, n_owned if cracks else 0)
+        corrected_gradient(L, B)
+    return (L, _reduce(kg), reduce_spans(cb, first, start, n_owned if cracks else 0),
+            reduce_spans(mb, first, start, n_owned if moments else 0))
+
+
+@njit(cache=True, parallel=True)
+def corrected_gradient(L, B):
+    """L_i <- L_i B_i^T in place: sum_j dv_a (B grad)_b = sum_c (sum_j dv_a grad_c) B_bc."""
+    for i in prange(L.shape[0]):
+        L[i] = L[i] @ B[i].T
 
 
 @njit(cache=True)
 def velocity_gradient(pairs, f, B, use_correction, kid, nchunk=1):
     """The velocity gradient (n_owned, 3, 3) [1/s] of :func:`kinematics` alone."""
-    L, _kg, _c = kinematics(pairs, f, B, use_correction, kid, nchunk)
-    return L
+    return kinematics(pairs, f, B, use_correction, kid, nchunk)[0]
 
 
 #: colour-gradient magnitude, in units of 1/h, under which a particle has no surface normal.

@@ -74,6 +74,7 @@ from .particles import Particles
 PHASES = ("neighbours", "forces", "material", "integration")
 _NO_VISC = np.zeros(0)  # the Monaghan form reads no per-particle AV state
 _NO_RATE = np.zeros((0, 6))
+_NO_B = np.zeros((0, 3, 3))  # kinematics applies no B of its own (the solver applies it)
 
 #: owned particles a numba thread must have before a step uses it. On an idle 2-core machine
 #: 2 threads beat 1 at every size measured (docs/performance.md: 1.35x at 664 particles, 1.5x
@@ -192,6 +193,7 @@ class Solver:
         limit = self.material_params[:, slots.EROSION_STRAIN]
         # 0 (a table without the slot set) and the packed "no cap" 1e30 mean no erosion
         self._erosion = np.where((limit > 0.0) & (limit < 1e29), limit, np.inf)
+        self._ceramic = self.material_params[:, slots.KIND] == slots.KIND_CERAMIC
         self.material_update = material_update
         self.ghosts = ghosts
         self.domain = SingleDomain() if domain is None else domain
@@ -368,13 +370,15 @@ class Solver:
         f, _ = self._pair_arrays(p)
         pairs = self.neighbours
         nchunk, spans = self._chunks()
-        if self.params.use_correction:
-            B = equations.correction_matrix(pairs, f, self._kid, nchunk, spans)
-        else:
-            B = np.zeros((0, 3, 3))
         cracks = bool(np.any(f.state & (OPEN | ERODED)))
-        L, KG, C = equations.kinematics(pairs, f, B, self.params.use_correction, self._kid,
-                                        nchunk, self._normal_slots, cracks, spans)
+        # the moment matrices of the correction come out of the same pair loop; B is applied
+        # after it (L B^T, row by row)
+        L, KG, C, M6 = equations.kinematics(pairs, f, _NO_B, False, self._kid, nchunk,
+                                            self._normal_slots, cracks, spans,
+                                            self.params.use_correction)
+        if self.params.use_correction:
+            equations.corrected_gradient(L, self._uncorrect_ceramics(
+                p, equations.moment_inverse(M6, nchunk)))
         p.normal, p.flatness, p.crack = equations.unit_normals(KG, self._normal_slots, C, p.h)
         D, W = equations.strain_rate_and_spin(L)
         rho_dot = equations.continuity_rate(p.rho, L)
@@ -407,8 +411,7 @@ class Solver:
         B = None
         nchunk, spans = self._chunks()
         if self.params.use_correction:  # at this stage's positions, every row (ghosts too)
-            B6 = tensors.from_matrix(equations.correction_matrix(self.neighbours, f, self._kid,
-                                                                 nchunk, spans))
+            B6 = tensors.from_matrix(self._correction(source, f, nchunk, spans))
             (B,) = self._gather(_WithArrays(source, correction=B6), ("correction",))
         accel, diss, av = equations.momentum_rate(self.neighbours, f, sigma, R, visc, rate,
                                                   self._momentum, self._kid, nchunk, B, spans)
@@ -424,6 +427,17 @@ class Solver:
             heat_c = heat_c + heat_w
         self.timings["forces"] += time.perf_counter() - t0
         return ForceRates(accel, diss, av, heat_c, float(spring.sum()))
+
+    def _correction(self, p, f: PairArrays, nchunk: int, spans) -> np.ndarray:
+        """B of the owned rows (:func:`.equations.correction_matrix`), ceramics as asked."""
+        return self._uncorrect_ceramics(
+            p, equations.correction_matrix(self.neighbours, f, self._kid, nchunk, spans))
+
+    def _uncorrect_ceramics(self, p, B: np.ndarray) -> np.ndarray:
+        """``B`` with I in the rows of ceramic materials unless ``params.correct_ceramics``."""
+        if not self.params.correct_ceramics:
+            B[self._ceramic[p.mat]] = np.eye(3)
+        return B
 
     def _colour_contact(self, p, f: PairArrays, accelerations: bool = True):
         """The colour law's (accel, heat, spring energy per row) (:mod:`.contact`).

@@ -62,6 +62,13 @@ class SPHParameters:
         then fails at a contact face where the same material as one body does not
         (docs/numerics_failure.md). Off by default until its resolution study converges (the
         3/7 mm case's V_r jumps at 0.6 mm with it, docs/numerics.md).
+    correct_ceramics : bool
+        With ``use_correction``, correct the particles of ceramic (JH-2) materials as well
+        (True, default) or those of the metals alone (False: B_i = I for a ceramic particle;
+        the force and the velocity gradient still pair per particle, so energy and momentum
+        stay exact). In the ceramic the corrected force makes the 3/7 mm case's ring fracture
+        follow the parity of the ceramic's lattice planes (docs/numerics.md); the metals'
+        contact faces are where the correction is needed (docs/numerics_failure.md).
     skin : float
         Verlet skin of the neighbour list as a fraction of h; the list is rebuilt when a particle
         may have moved more than half of it. 0 rebuilds every step (see benchmarks/bench_sph.py).
@@ -114,6 +121,7 @@ class SPHParameters:
     contact_normal: str = "colour"
     contact_friction: float = 0.0
     crack_opening: bool = True
+    correct_ceramics: bool = True
     source: str = (
         "Monaghan 1992 ARA&A 30:543 (AV alpha=1, beta=2, CFL 0.3); von Neumann & Richtmyer "
         "1950 J. Appl. Phys. 21:232 and Landshoff 1955 LA-1930 (bulk viscosity); Balsara 1995 "

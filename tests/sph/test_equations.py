@@ -49,6 +49,12 @@ def test_velocity_gradient_of_linear_field_interior_and_corrected():
     assert np.allclose(Lc[well], GRAD, atol=1e-9 * np.abs(GRAD).max())
     assert np.allclose(B[well], np.linalg.inv(M[well]), rtol=1e-9, atol=1e-9)
     assert np.linalg.eigvalsh(B[~well]).max() <= 1.0 / eq.CORRECTION_MIN_EIGENVALUE * (1 + 1e-12)
+    # the moment matrices that the kinematics loop sums on the side (the solver's path): the
+    # hand sums again, to round-off (that loop is compiled with fastmath), and the same B
+    M6 = eq.kinematics(pairs, pair_arrays(p), np.zeros((0, 3, 3)), False, 0, 3, None, False,
+                       None, True)[3]
+    assert np.allclose(tensors.to_matrix(M6), M, rtol=0, atol=1e-13)
+    assert np.allclose(eq.moment_inverse(M6, 2), B, rtol=0, atol=1e-12)
 
 
 def test_strain_rate_spin_and_continuity():
@@ -173,8 +179,13 @@ def test_stress_force_does_the_work_of_the_stress_power_with_and_without_correct
     z = np.zeros((len(p), 6))
     prm = eq.MomentumParameters(0.0, 0.0, 0.01, 1.3, 4.0)  # no AV
     f = pair_arrays(p)
-    for corrected in (False, True):
+    # B of every row, of none, and of every other row (B = I on the rest: the metals-only
+    # correction of SPHParameters.correct_ceramics = False pairs per particle just the same)
+    some = np.arange(len(p)) % 2 == 0
+    for corrected, rows in ((False, None), (True, None), (True, some)):
         B3 = eq.correction_matrix(pairs, f, 0, 1) if corrected else np.zeros((0, 3, 3))
+        if rows is not None:
+            B3[rows] = np.eye(3)
         L = eq.velocity_gradient(pairs, f, B3, corrected, 0, 1)
         B6 = tensors.from_matrix(B3) if corrected else None
         a, _diss, _av = eq.momentum_rate(pairs, f, sigma, z, np.zeros(0), np.zeros((0, 6)),
