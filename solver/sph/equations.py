@@ -196,6 +196,25 @@ def reduce_spans(buf, first, start, n):
     return out
 
 
+@njit(cache=True, inline="always")
+def _pair_moment(srow, buf, q, d0, d1, d2, wj, wi):
+    """One pair's share of the moment matrices, (x_j - x_i) (x) grad_i W = -g d (x) d.
+
+    Returns row i's sums ``srow`` (Voigt, a 6-tuple) minus wj d (x) d; subtracts wi d (x) d
+    from buffer row ``q`` (row j's) unless q < 0 (j is a ghost). wj = V_j g, wi = V_i g.
+    """
+    a0, a1, a2, a3, a4, a5 = d0 * d0, d1 * d1, d2 * d2, d0 * d1, d1 * d2, d2 * d0
+    if q >= 0:
+        buf[q, 0] -= wi * a0
+        buf[q, 1] -= wi * a1
+        buf[q, 2] -= wi * a2
+        buf[q, 3] -= wi * a3
+        buf[q, 4] -= wi * a4
+        buf[q, 5] -= wi * a5
+    return (srow[0] - wj * a0, srow[1] - wj * a1, srow[2] - wj * a2, srow[3] - wj * a3,
+            srow[4] - wj * a4, srow[5] - wj * a5)
+
+
 @njit(cache=True, parallel=True, error_model="numpy")
 def correction_matrix(pairs, f, kid, nchunk=1, spans=None):
     """Kernel-gradient correction B_i = (sum_j V_j (x_j - x_i) (x) grad_i W_ij)^-1 [Bonet1999].
@@ -223,8 +242,7 @@ def correction_matrix(pairs, f, kid, nchunk=1, spans=None):
             # row i's sums in registers, from what rows before it added (the same sums, in the
             # same order, as adding into the buffer pair by pair)
             r = o + i
-            s0, s1, s2 = buf[r, 0], buf[r, 1], buf[r, 2]
-            s3, s4, s5 = buf[r, 3], buf[r, 4], buf[r, 5]
+            srow = (buf[r, 0], buf[r, 1], buf[r, 2], buf[r, 3], buf[r, 4], buf[r, 5])
             xi0, xi1, xi2 = x[i, 0], x[i, 1], x[i, 2]
             for k in range(offsets[i], offsets[i + 1]):
                 j = indices[k]
@@ -237,26 +255,10 @@ def correction_matrix(pairs, f, kid, nchunk=1, spans=None):
                                     2.0 / (h[i] + h[j]), kid)
                 if g == 0.0:
                     continue
-                # (x_j - x_i) (x) grad_i W = -g d (x) d, the same for both ends of the pair
-                a0, a1, a2, a3, a4, a5 = d0 * d0, d1 * d1, d2 * d2, d0 * d1, d1 * d2, d2 * d0
-                wj = vol[j] * g
-                s0 -= wj * a0
-                s1 -= wj * a1
-                s2 -= wj * a2
-                s3 -= wj * a3
-                s4 -= wj * a4
-                s5 -= wj * a5
-                if j < n_owned:
-                    wi = vol[i] * g
-                    q = o + j
-                    buf[q, 0] -= wi * a0
-                    buf[q, 1] -= wi * a1
-                    buf[q, 2] -= wi * a2
-                    buf[q, 3] -= wi * a3
-                    buf[q, 4] -= wi * a4
-                    buf[q, 5] -= wi * a5
-            buf[r, 0], buf[r, 1], buf[r, 2] = s0, s1, s2
-            buf[r, 3], buf[r, 4], buf[r, 5] = s3, s4, s5
+                srow = _pair_moment(srow, buf, o + j if j < n_owned else -1, d0, d1, d2,
+                                    vol[j] * g, vol[i] * g)
+            for a in range(6):
+                buf[r, a] = srow[a]
     return moment_inverse(reduce_spans(buf, first, start, n_owned), nchunk)
 
 
@@ -334,7 +336,7 @@ def _opens(f, i, j, d0, d1, d2, r):
 
 @njit(cache=True, parallel=True, error_model="numpy", fastmath=True)
 def kinematics(pairs, f, B, use_correction, kid, nchunk=1, slot=None, cracks=False,
-               spans=None, moments=False):
+               spans=None):
     """Velocity gradient of the owned rows; colour and its gradients where asked for.
 
     L_ab = dv_a/dx_b = (1/rho_i) sum_j m_j (v_j - v_i)_a (B_i grad_i W_ij)_b [Gray2001]; B is
@@ -359,16 +361,12 @@ def kinematics(pairs, f, B, use_correction, kid, nchunk=1, slot=None, cracks=Fal
     owned row the crack-colour gradient C_i = sum_{j crack material or eroded} V_j grad_i W_ij,
     which points from i towards that material (the ``crack`` direction of the next stages;
     eroded particles still mark where material went). Both cost nothing where not asked for.
-    With ``moments``, each owned row's moment matrix M_i of :func:`correction_matrix` as well,
-    over the same pairs as there (those of one body with no eroded end, crack or not), summed
-    in the same order: the same sums to the last bit, without a pair loop of their own.
 
     Returns
     -------
     L : (n_owned, 3, 3) [1/s]
     KG : (number of slots, 5): G [1/m], then the flatness sums [1/m^3... x m^3 = -]
     C : (n_owned, 3) [1/m], or (0, 3) without ``cracks``
-    M6 : (n_owned, 6) Voigt [-], or (0, 6) without ``moments``
     """
     n_owned, offsets, indices = pairs
     x, v, m, rho, h, body, state = f.x, f.v, f.m, f.rho, f.h, f.body, f.state
@@ -388,7 +386,6 @@ def kinematics(pairs, f, B, use_correction, kid, nchunk=1, slot=None, cracks=Fal
     kg = np.zeros((nchunk, n_slot, 5))
     nrm = f.normal
     cb = np.zeros((start[nchunk] if cracks else 0, 3))
-    mb = np.zeros((start[nchunk] if moments else 0, 6))
     for c in prange(nchunk):
         lo, hi = bounds[c], bounds[c + 1]
         o = start[c] - first[c]  # buffer row of row 0 in this chunk's span
@@ -398,11 +395,6 @@ def kinematics(pairs, f, B, use_correction, kid, nchunk=1, slot=None, cracks=Fal
             qi = slots[i]
             vi = m[i] / rho[i]
             l0 = l1 = l2 = l3 = l4 = l5 = l6 = l7 = l8 = 0.0
-            # M_i in registers from what earlier rows added (correction_matrix's order)
-            s0 = s1 = s2 = s3 = s4 = s5 = 0.0
-            if moments:
-                s0, s1, s2 = mb[o + i, 0], mb[o + i, 1], mb[o + i, 2]
-                s3, s4, s5 = mb[o + i, 3], mb[o + i, 4], mb[o + i, 5]
             for k in range(offsets[i], offsets[i + 1]):
                 j = indices[k]
                 if body[j] != bi:
@@ -418,24 +410,6 @@ def kinematics(pairs, f, B, use_correction, kid, nchunk=1, slot=None, cracks=Fal
                 g0, g1, g2 = g * d0, g * d1, g * d2
                 vj = m[j] / rho[j]
                 sj = state[j]
-                if moments and not (si | sj) & ERODED:  # (x_j - x_i) (x) grad_i W = -g d (x) d
-                    a0, a1, a2 = d0 * d0, d1 * d1, d2 * d2
-                    a3, a4, a5 = d0 * d1, d1 * d2, d2 * d0
-                    wj = vj * g
-                    s0 -= wj * a0
-                    s1 -= wj * a1
-                    s2 -= wj * a2
-                    s3 -= wj * a3
-                    s4 -= wj * a4
-                    s5 -= wj * a5
-                    if j < n_owned:
-                        wi = vi * g
-                        mb[o + j, 0] -= wi * a0
-                        mb[o + j, 1] -= wi * a1
-                        mb[o + j, 2] -= wi * a2
-                        mb[o + j, 3] -= wi * a3
-                        mb[o + j, 4] -= wi * a4
-                        mb[o + j, 5] -= wi * a5
                 if si | sj:
                     if cracks:  # crack-colour gradient
                         if sj & gone and not si & ERODED:
@@ -492,29 +466,20 @@ def kinematics(pairs, f, B, use_correction, kid, nchunk=1, slot=None, cracks=Fal
             buf[o + i, 6] += l6
             buf[o + i, 7] += l7
             buf[o + i, 8] += l8
-            if moments:
-                mb[o + i, 0], mb[o + i, 1], mb[o + i, 2] = s0, s1, s2
-                mb[o + i, 3], mb[o + i, 4], mb[o + i, 5] = s3, s4, s5
     L = reduce_spans(buf, first, start, n_owned).reshape((n_owned, 3, 3))
     for i in prange(n_owned):
         L[i] /= rho[i]
     if use_correction:
-        corrected_gradient(L, B)
-    return (L, _reduce(kg), reduce_spans(cb, first, start, n_owned if cracks else 0),
-            reduce_spans(mb, first, start, n_owned if moments else 0))
-
-
-@njit(cache=True, parallel=True)
-def corrected_gradient(L, B):
-    """L_i <- L_i B_i^T in place: sum_j dv_a (B grad)_b = sum_c (sum_j dv_a grad_c) B_bc."""
-    for i in prange(L.shape[0]):
-        L[i] = L[i] @ B[i].T
+        for i in prange(n_owned):
+            L[i] = L[i] @ B[i].T  # sum_j dv_a (B grad)_b = sum_c (sum_j dv_a grad_c) B_bc
+    return L, _reduce(kg), reduce_spans(cb, first, start, n_owned if cracks else 0)
 
 
 @njit(cache=True)
 def velocity_gradient(pairs, f, B, use_correction, kid, nchunk=1):
     """The velocity gradient (n_owned, 3, 3) [1/s] of :func:`kinematics` alone."""
-    return kinematics(pairs, f, B, use_correction, kid, nchunk)[0]
+    L, _kg, _c = kinematics(pairs, f, B, use_correction, kid, nchunk)
+    return L
 
 
 #: colour-gradient magnitude, in units of 1/h, under which a particle has no surface normal.

@@ -74,7 +74,7 @@ from .particles import Particles
 PHASES = ("neighbours", "forces", "material", "integration")
 _NO_VISC = np.zeros(0)  # the Monaghan form reads no per-particle AV state
 _NO_RATE = np.zeros((0, 6))
-_NO_B = np.zeros((0, 3, 3))  # kinematics applies no B of its own (the solver applies it)
+_NO_B = np.zeros((0, 3, 3))  # no correction: kinematics reads no B
 
 #: owned particles a numba thread must have before a step uses it. On an idle 2-core machine
 #: 2 threads beat 1 at every size measured (docs/performance.md: 1.35x at 664 particles, 1.5x
@@ -370,15 +370,13 @@ class Solver:
         f, _ = self._pair_arrays(p)
         pairs = self.neighbours
         nchunk, spans = self._chunks()
-        cracks = bool(np.any(f.state & (OPEN | ERODED)))
-        # the moment matrices of the correction come out of the same pair loop; B is applied
-        # after it (L B^T, row by row)
-        L, KG, C, M6 = equations.kinematics(pairs, f, _NO_B, False, self._kid, nchunk,
-                                            self._normal_slots, cracks, spans,
-                                            self.params.use_correction)
         if self.params.use_correction:
-            equations.corrected_gradient(L, self._uncorrect_ceramics(
-                p, equations.moment_inverse(M6, nchunk)))
+            B = self._correction(p, f, nchunk, spans)
+        else:
+            B = _NO_B
+        cracks = bool(np.any(f.state & (OPEN | ERODED)))
+        L, KG, C = equations.kinematics(pairs, f, B, self.params.use_correction, self._kid,
+                                        nchunk, self._normal_slots, cracks, spans)
         p.normal, p.flatness, p.crack = equations.unit_normals(KG, self._normal_slots, C, p.h)
         D, W = equations.strain_rate_and_spin(L)
         rho_dot = equations.continuity_rate(p.rho, L)
@@ -429,12 +427,11 @@ class Solver:
         return ForceRates(accel, diss, av, heat_c, float(spring.sum()))
 
     def _correction(self, p, f: PairArrays, nchunk: int, spans) -> np.ndarray:
-        """B of the owned rows (:func:`.equations.correction_matrix`), ceramics as asked."""
-        return self._uncorrect_ceramics(
-            p, equations.correction_matrix(self.neighbours, f, self._kid, nchunk, spans))
+        """B of the owned rows (:func:`.equations.correction_matrix`).
 
-    def _uncorrect_ceramics(self, p, B: np.ndarray) -> np.ndarray:
-        """``B`` with I in the rows of ceramic materials unless ``params.correct_ceramics``."""
+        I in the rows of ceramic materials unless ``params.correct_ceramics``.
+        """
+        B = equations.correction_matrix(self.neighbours, f, self._kid, nchunk, spans)
         if not self.params.correct_ceramics:
             B[self._ceramic[p.mat]] = np.eye(3)
         return B

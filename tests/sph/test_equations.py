@@ -49,12 +49,6 @@ def test_velocity_gradient_of_linear_field_interior_and_corrected():
     assert np.allclose(Lc[well], GRAD, atol=1e-9 * np.abs(GRAD).max())
     assert np.allclose(B[well], np.linalg.inv(M[well]), rtol=1e-9, atol=1e-9)
     assert np.linalg.eigvalsh(B[~well]).max() <= 1.0 / eq.CORRECTION_MIN_EIGENVALUE * (1 + 1e-12)
-    # the moment matrices that the kinematics loop sums on the side (the solver's path): the
-    # hand sums again, to round-off (that loop is compiled with fastmath), and the same B
-    M6 = eq.kinematics(pairs, pair_arrays(p), np.zeros((0, 3, 3)), False, 0, 3, None, False,
-                       None, True)[3]
-    assert np.allclose(tensors.to_matrix(M6), M, rtol=0, atol=1e-13)
-    assert np.allclose(eq.moment_inverse(M6, 2), B, rtol=0, atol=1e-12)
 
 
 def test_strain_rate_spin_and_continuity():
