@@ -4,6 +4,8 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+import numpy as np
+
 #: kernels this solver implements (see :mod:`solver.sph.kernels` for the choice)
 KERNELS = ("cubic_spline", "wendland_c2")
 #: directions a contact pair can push along (:mod:`solver.sph.contact`)
@@ -149,6 +151,9 @@ class SPHParameters:
                      "balsara_eps"):
             if getattr(self, name) < 0:
                 raise ValueError(f"{name} must be non-negative, got {getattr(self, name)}")
+        for name in ("use_correction", "correct_ceramics", "crack_opening"):
+            if not isinstance(getattr(self, name), (bool, np.bool_)):  # "maybe" is truthy
+                raise ValueError(f"{name} must be true or false, got {getattr(self, name)!r}")
         if self.contact_normal == "colour" and self.contact_friction > 0:
             raise ValueError("contact_friction is not offered with contact_normal 'colour' "
                              "(a frictionless law); use 'surface' for a friction coefficient")

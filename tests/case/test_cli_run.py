@@ -44,6 +44,7 @@ def test_full_flag_overrides_quarter_in_file(capsys):
         (["--ceramic", "Unobtainium"], "target.ceramic: unknown material"),
         (["--sph", "kernel=gauss"], "sph"),
         (["--sph", "h_factor=1.5"], "sph.h_factor: unknown key"),
+        (["--sph", "correct_ceramics=maybe"], "correct_ceramics must be true or false"),
         (["no_such_case.toml"], "no such case file"),
     ],
 )
