@@ -62,9 +62,26 @@ def test_live_reader_follows_a_running_writer(tmp_path):
     assert_snapshots_intact(run)
 
 
-@pytest.mark.timeout(90)
+def _vtk_read(path: Path, step: int) -> tuple[int, np.ndarray]:
+    """(number of steps, points of ``step``) as VTK's own reader sees the file.
+
+    In a process of its own, as ParaView would read it: VTK carries its own HDF5 library, and
+    reading in this process, which holds h5py handles of the same file, aborted the whole
+    test run about one time in five (40 kills read this way: no abort).
+    """
+    out = path.with_suffix(".npy")
+    code = ("import sys, numpy, pyvista; r = pyvista.get_reader(sys.argv[1], force_ext='.vtkhdf'); "
+            "n = r.reader.GetNumberOfSteps(); r.reader.SetStep(int(sys.argv[2])); "
+            "numpy.save(sys.argv[3], r.read().points); print(n)")
+    res = subprocess.run([sys.executable, "-c", code, str(path), str(step), str(out)],
+                         capture_output=True, text=True, timeout=60)
+    assert res.returncode == 0, res.stderr
+    return int(res.stdout), np.load(out)
+
+
+@pytest.mark.timeout(120)
 def test_kill9_at_random_moments_leaves_a_plainly_readable_file(tmp_path):
-    pyvista = pytest.importorskip("pyvista")
+    pytest.importorskip("pyvista")
     rng = random.Random(5)
     committed = []
     for trial in range(8):
@@ -80,13 +97,10 @@ def test_kill9_at_random_moments_leaves_a_plainly_readable_file(tmp_path):
         assert_snapshots_intact(run, base=3000)
         committed.append(run.n_snapshots)
         if run.n_snapshots:
-            reader = pyvista.get_reader(str(path), force_ext=".vtkhdf")
-            assert reader.reader.GetNumberOfSteps() == run.n_snapshots
             k = run.n_snapshots - 1
-            reader.reader.SetStep(k)
-            mesh = reader.read()
-            np.testing.assert_array_equal(mesh.points,
-                                          make_fields(n_particles(k, 3000), k)["x"])
+            steps, points = _vtk_read(path, k)
+            assert steps == run.n_snapshots
+            np.testing.assert_array_equal(points, make_fields(n_particles(k, 3000), k)["x"])
     assert sum(c > 0 for c in committed) >= 5, committed  # the kills fell mid-run
 
 
