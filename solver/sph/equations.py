@@ -259,17 +259,7 @@ def correction_matrix(pairs, f, kid, nchunk=1, spans=None):
                                     vol[j] * g, vol[i] * g)
             for a in range(6):
                 buf[r, a] = srow[a]
-    return moment_inverse(reduce_spans(buf, first, start, n_owned), nchunk)
-
-
-@njit(cache=True, parallel=True, error_model="numpy")
-def moment_inverse(M6, nchunk=1):
-    """B = M^-1 of each row's moment matrix M (Voigt [6]), eigenvalues held >= the floor.
-
-    The inversion of :func:`correction_matrix` (see there); a row of zeros (no neighbours)
-    gets I. Returns (n, 3, 3).
-    """
-    n_owned = M6.shape[0]
+    M6 = reduce_spans(buf, first, start, n_owned)
     B = np.zeros((n_owned, 3, 3))
     lam_min = CORRECTION_MIN_EIGENVALUE
     for c in prange(nchunk):
