@@ -10,10 +10,13 @@ Design (see ``docs/hdf5_layout.md``):
   it with file locking off, and trust only what ``/run/progress`` says is committed: the counters
   are written after the data and before each ``flush()``.
 - **Commit order per snapshot:** grow and fill the particle datasets, then the VTKHDF ``Steps``
-  entries, ``flush()``, then ``NSteps`` and ``/run/progress``, then ``flush()`` again. A kill at
-  any point leaves the committed snapshots readable; whatever lies past them is ignored by both
-  VTK (``NSteps``) and :func:`solver.io.reader.open_run`, and cut away by
-  :meth:`RunWriter.resume`.
+  entries other than the step times, ``flush()``; ``NSteps``, ``flush()``; the step time
+  (``Steps/Values``), ``flush()``; ``/run/progress``, ``flush()``. On disk ``Steps/Values`` is
+  never longer than ``NSteps`` (VTK's reader corrupts its heap on such a file, see
+  ``_commit_snapshot``). A kill at any point leaves the committed snapshots readable; whatever
+  lies past them is ignored by :func:`solver.io.reader.open_run` (``/run/progress``) and by VTK
+  (``NSteps``; killed after that flush and before the last, VTK lists the new step, whose data
+  are complete), and cut away by :meth:`RunWriter.resume`.
 - **Errors never touch committed data:** the free disk space is checked before a snapshot, and an
   ``OSError`` while writing raises :class:`SnapshotWriteError` without advancing the counters.
 
@@ -364,7 +367,6 @@ class RunWriter:
             if n:
                 layout.append(g["Connectivity"], np.arange(n, dtype=np.int64))
         layout.append(vtk["NumberOfPoints"], total)
-        layout.append(steps["Values"], float(time))
         layout.append(steps["PartOffsets"], k)
         layout.append(steps["NumberOfParts"], 1)
         layout.append(steps["PointOffsets"], point_offset)
@@ -377,23 +379,29 @@ class RunWriter:
         series_rows = self._series_row_count()
         layout.append(run["snapshot_step"], int(step))
         layout.append(run["snapshot_series_rows"], series_rows)
-        self._publish(np.array([k + 1, series_rows, int(step)], dtype=np.int64), k + 1)
+        # VTK's reader sizes its buffer of step times by NSteps and then reads all of
+        # Steps/Values into it: a Values longer than NSteps corrupts its heap (a file killed
+        # between the two crashed the reader, in ParaView too). So NSteps grows, on disk, before
+        # Values does; a file killed in between shows VTK the new step without its time.
+        f.flush()
+        steps.attrs.modify("NSteps", np.int64(k + 1))
+        f.flush()
+        layout.append(steps["Values"], float(time))
+        self._publish(np.array([k + 1, series_rows, int(step)], dtype=np.int64))
 
-    def _publish(self, progress, n_steps: int | None = None) -> None:
+    def _publish(self, progress) -> None:
         """Make what was written durable, then the counters that say so: two flushes.
 
-        The counters (``/run/progress`` and VTK's ``NSteps``) are written in place, and HDF5
-        may put them in the file before the metadata of the data they count (its cache writes
-        when it likes, and a flush writes raw data before the superblock): a writer killed in
-        between left a committed snapshot past the file's recorded end ("addr overflow" on
-        reading it; once in 8 kill -9 trials on a loaded machine). Flushing first puts the data,
-        their metadata and the file's end on disk; the counters and the heartbeat then only
-        overwrite fixed-size values in place, in one more flush.
+        The counters (``/run/progress``, the heartbeat) are written in place, and HDF5 may put
+        them in the file before the metadata of the data they count (its cache writes when it
+        likes, and a flush writes raw data before the superblock): a writer killed in between
+        left a committed snapshot past the file's recorded end ("addr overflow" on reading it;
+        once in 8 kill -9 trials on a loaded machine). Flushing first puts the data, their
+        metadata and the file's end on disk; the counters then only overwrite fixed-size values
+        in place, in one more flush.
         """
         f = self._file
         f.flush()
-        if n_steps is not None:
-            f["VTKHDF/Steps"].attrs.modify("NSteps", np.int64(n_steps))
         f["run/progress"][:] = progress
         f["run/heartbeat_unix"][()] = _time.time()
         f.flush()

@@ -19,8 +19,8 @@ SCRIPT = Path(__file__).with_name("_io_writer_proc.py")
 ROOT = Path(__file__).resolve().parents[2]
 
 
-def start_writer(path, n_snap, pause, limit=0, base=500):
-    env = {**os.environ, "PYTHONPATH": str(ROOT), "NUMBA_NUM_THREADS": "1"}
+def start_writer(path, n_snap, pause, limit=0, base=500, env=None):
+    env = {**os.environ, "PYTHONPATH": str(ROOT), "NUMBA_NUM_THREADS": "1", **(env or {})}
     proc = subprocess.Popen(
         [sys.executable, str(SCRIPT), str(path), str(n_snap), str(pause), str(limit), str(base)],
         stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=env)
@@ -65,9 +65,10 @@ def test_live_reader_follows_a_running_writer(tmp_path):
 def _vtk_read(path: Path, step: int) -> tuple[int, np.ndarray]:
     """(number of steps, points of ``step``) as VTK's own reader sees the file.
 
-    In a process of its own, as ParaView would read it: VTK carries its own HDF5 library, and
-    reading in this process, which holds h5py handles of the same file, aborted the whole
-    test run about one time in five (40 kills read this way: no abort).
+    In a process of its own, as ParaView would read it, so that a reader that crashes fails
+    this test and not the whole run: on a file whose ``Steps/Values`` was longer than its
+    ``NSteps`` (a writer killed between the two, under an earlier commit order) VTK's reader
+    corrupted its heap and aborted the process.
     """
     out = path.with_suffix(".npy")
     code = ("import sys, numpy, pyvista; r = pyvista.get_reader(sys.argv[1], force_ext='.vtkhdf'); "
@@ -96,12 +97,40 @@ def test_kill9_at_random_moments_leaves_a_plainly_readable_file(tmp_path):
         assert run.status == "failed" and "gone" in run.problem
         assert_snapshots_intact(run, base=3000)
         committed.append(run.n_snapshots)
-        if run.n_snapshots:
-            k = run.n_snapshots - 1
+        with h5py.File(path, "r") as f:
+            n_vtk = int(f["VTKHDF/Steps"].attrs["NSteps"])
+            n_times = f["VTKHDF/Steps/Values"].shape[0]
+        # killed after NSteps and before progress, VTK lists one step more: its data complete
+        assert run.n_snapshots <= n_times <= n_vtk <= run.n_snapshots + 1
+        if n_vtk:
+            k = n_vtk - 1
             steps, points = _vtk_read(path, k)
-            assert steps == run.n_snapshots
+            assert steps == n_vtk
             np.testing.assert_array_equal(points, make_fields(n_particles(k, 3000), k)["x"])
     assert sum(c > 0 for c in committed) >= 5, committed  # the kills fell mid-run
+
+
+@pytest.mark.timeout(120)
+@pytest.mark.parametrize("n_flush", [1, 2, 3, 4])
+def test_a_writer_gone_after_any_flush_of_a_commit_leaves_a_file_vtk_reads(tmp_path, n_flush):
+    # the writer ends (os._exit, nothing closed) right after the n-th flush of snapshot 2's
+    # commit: each state the commit order puts on disk, as a kill there would leave it
+    pytest.importorskip("pyvista")
+    path = tmp_path / "gone.h5"
+    proc = start_writer(path, n_snap=5, pause=0.0, env={"IO_TEST_EXIT_AT": f"2:{n_flush}"})
+    proc.wait(timeout=30)
+    assert proc.returncode == 9, proc.stderr.read()
+    run = open_run(path)
+    assert run.n_snapshots == (3 if n_flush == 4 else 2)  # committed once progress says so
+    assert_snapshots_intact(run)
+    with h5py.File(path, "r") as f:
+        n_vtk = int(f["VTKHDF/Steps"].attrs["NSteps"])
+        assert f["VTKHDF/Steps/Values"].shape[0] <= n_vtk
+    assert n_vtk == (2 if n_flush == 1 else 3)
+    for k in range(n_vtk):  # every step VTK sees has all its points (the last one's too)
+        steps, points = _vtk_read(path, k)
+        assert steps == n_vtk
+        np.testing.assert_array_equal(points, make_fields(n_particles(k), k)["x"])
 
 
 @pytest.mark.timeout(60)
