@@ -220,13 +220,9 @@ def correction_matrix(pairs, f, kid, nchunk=1, spans=None):
     """Kernel-gradient correction B_i = (sum_j V_j (x_j - x_i) (x) grad_i W_ij)^-1 [Bonet1999].
 
     ``pairs`` a half :class:`~solver.sph.pairs.NeighbourList` (each pair once), ``f`` the
-    :class:`~solver.sph.pairs.PairArrays`, ``kid`` the kernel id. Returns (n_owned, 3, 3).
-    The moment matrix M_i is symmetric and positive semi-definite (the spline's W' <= 0); it is
-    inverted in its principal frame with each eigenvalue held at or above
-    :data:`CORRECTION_MIN_EIGENVALUE`, so that B amplifies a gradient at most that many times
-    over: at a flat free face M's normal eigenvalue is about 0.5 (half the kernel), but a failed
-    particle left with one or two neighbours has 1e-4, and its B (1e4) would turn the pressure
-    it keeps into forces far beyond what the time step resolves. Rows without neighbours get I.
+    :class:`~solver.sph.pairs.PairArrays`, ``kid`` the kernel id. Returns B (n_owned, 6),
+    symmetric, in the stress's [6] order (:func:`correction_from_moments`). The solver sums
+    the same moments inside :func:`kinematics`' pair loop instead (its ``moments``).
     """
     n_owned, offsets, indices = pairs
     x, m, rho, h, body, state = f.x, f.m, f.rho, f.h, f.body, f.state
@@ -259,29 +255,59 @@ def correction_matrix(pairs, f, kid, nchunk=1, spans=None):
                                     vol[j] * g, vol[i] * g)
             for a in range(6):
                 buf[r, a] = srow[a]
-    M6 = reduce_spans(buf, first, start, n_owned)
-    B = np.zeros((n_owned, 3, 3))
+    return correction_from_moments(reduce_spans(buf, first, start, n_owned),
+                                   np.zeros(n_owned, np.bool_), nchunk)
+
+
+@njit(cache=True, parallel=True, error_model="numpy")
+def correction_from_moments(M6, plain, nchunk=1):
+    """B_i = M_i^-1 of the moment matrices ``M6`` (n, 6), I where ``plain[i]``; (n, 6) [6].
+
+    M_i = sum_j V_j (x_j - x_i) (x) grad_i W_ij is symmetric and positive semi-definite (the
+    spline's W' <= 0); it is inverted in its principal frame with each eigenvalue held at or
+    above :data:`CORRECTION_MIN_EIGENVALUE`, so that B amplifies a gradient at most that many
+    times over: at a flat free face M's normal eigenvalue is about 0.5 (half the kernel), but a
+    failed particle left with one or two neighbours has 1e-4, and its B (1e4) would turn the
+    pressure it keeps into forces far beyond what the time step resolves. Rows without
+    neighbours get I. B = V diag(1 / max(lam, lam_min)) V^T is symmetric to the last bit (each
+    entry the same products in the same order as its mirror).
+    """
+    n = M6.shape[0]
+    B6 = np.zeros((n, 6))
     lam_min = CORRECTION_MIN_EIGENVALUE
     for c in prange(nchunk):
         M = np.empty((3, 3))
         V = np.empty((3, 3))
-        lo, hi = _rows(c, nchunk, n_owned)
+        lo, hi = _rows(c, nchunk, n)
         for i in range(lo, hi):
-            if M6[i, 0] + M6[i, 1] + M6[i, 2] == 0.0:  # no neighbours: no correction
-                for a in range(3):
-                    B[i, a, a] = 1.0
+            if plain[i] or M6[i, 0] + M6[i, 1] + M6[i, 2] == 0.0:  # no correction
+                B6[i, 0] = B6[i, 1] = B6[i, 2] = 1.0
                 continue
             for a in range(3):
                 for b in range(3):
                     M[a, b] = M6[i, _VOIGT[a, b]]
             _jacobi_eigen(M, V)
-            for a in range(3):
-                for b in range(3):
-                    acc = 0.0
-                    for e in range(3):
-                        acc += V[a, e] * V[b, e] / max(M[e, e], lam_min)
-                    B[i, a, b] = acc
-    return B
+            for a, b in ((0, 0), (1, 1), (2, 2), (0, 1), (1, 2), (2, 0)):
+                acc = 0.0
+                for e in range(3):
+                    acc += V[a, e] * V[b, e] / max(M[e, e], lam_min)
+                B6[i, _VOIGT[a, b]] = acc
+    return B6
+
+
+@njit(cache=True, parallel=True)
+def correct_gradient(L, B6):
+    """L_i B_i in place, B symmetric [6]: the gradient of the corrected kernel gradients.
+
+    sum_j dv_a (B grad)_b = sum_c (sum_j dv_a grad_c) B_cb, B = B^T.
+    """
+    for i in prange(L.shape[0]):
+        for a in range(3):
+            l0, l1, l2 = L[i, a, 0], L[i, a, 1], L[i, a, 2]
+            for b in range(3):
+                L[i, a, b] = (l0 * B6[i, _VOIGT[0, b]] + l1 * B6[i, _VOIGT[1, b]]
+                              + l2 * B6[i, _VOIGT[2, b]])
+    return L
 
 
 #: the smallest eigenvalue of the moment matrix that :func:`correction_matrix` inverts as it
@@ -325,12 +351,11 @@ def _opens(f, i, j, d0, d1, d2, r):
 
 
 @njit(cache=True, parallel=True, error_model="numpy", fastmath=True)
-def kinematics(pairs, f, B, use_correction, kid, nchunk=1, slot=None, cracks=False,
-               spans=None):
+def kinematics(pairs, f, kid, nchunk=1, slot=None, cracks=False, spans=None, moments=None):
     """Velocity gradient of the owned rows; colour and its gradients where asked for.
 
-    L_ab = dv_a/dx_b = (1/rho_i) sum_j m_j (v_j - v_i)_a (B_i grad_i W_ij)_b [Gray2001]; B is
-    used only when ``use_correction``; ``kid`` is the kernel id
+    L_ab = dv_a/dx_b = (1/rho_i) sum_j m_j (v_j - v_i)_a (grad_i W_ij)_b [Gray2001] (the plain
+    kernel gradient: the corrected one is :func:`correct_gradient` of it); ``kid`` is the kernel id
     (:data:`solver.sph.kernels.KERNEL_IDS`). The weight m_j / rho_i, not the volume m_j / rho_j
     of [Libersky1993], makes the stress power sigma_i : L_i / rho_i (:func:`stress_power`) the
     work that the pair terms of :func:`momentum_rate` take from the kinetic energy, pair by
@@ -351,6 +376,11 @@ def kinematics(pairs, f, B, use_correction, kid, nchunk=1, slot=None, cracks=Fal
     owned row the crack-colour gradient C_i = sum_{j crack material or eroded} V_j grad_i W_ij,
     which points from i towards that material (the ``crack`` direction of the next stages;
     eroded particles still mark where material went). Both cost nothing where not asked for.
+
+    ``moments`` (n_owned, 6), if given, is filled with the moment matrices of
+    :func:`correction_matrix`, summed over the same pairs in this loop (those of one body with no
+    eroded particle, crack-opening pairs included), so that the correction costs no pass of its
+    own; without it (None) the loop is compiled without them.
 
     Returns
     -------
@@ -376,6 +406,7 @@ def kinematics(pairs, f, B, use_correction, kid, nchunk=1, slot=None, cracks=Fal
     kg = np.zeros((nchunk, n_slot, 5))
     nrm = f.normal
     cb = np.zeros((start[nchunk] if cracks else 0, 3))
+    mb = np.zeros((start[nchunk] if moments is not None else 0, 6))
     for c in prange(nchunk):
         lo, hi = bounds[c], bounds[c + 1]
         o = start[c] - first[c]  # buffer row of row 0 in this chunk's span
@@ -385,6 +416,9 @@ def kinematics(pairs, f, B, use_correction, kid, nchunk=1, slot=None, cracks=Fal
             qi = slots[i]
             vi = m[i] / rho[i]
             l0 = l1 = l2 = l3 = l4 = l5 = l6 = l7 = l8 = 0.0
+            if moments is not None:  # row i's moment sums in registers (correction_matrix)
+                srow = (mb[o + i, 0], mb[o + i, 1], mb[o + i, 2], mb[o + i, 3], mb[o + i, 4],
+                        mb[o + i, 5])
             for k in range(offsets[i], offsets[i + 1]):
                 j = indices[k]
                 if body[j] != bi:
@@ -410,8 +444,13 @@ def kinematics(pairs, f, B, use_correction, kid, nchunk=1, slot=None, cracks=Fal
                             cb[o + j, 0] -= vi * g0
                             cb[o + j, 1] -= vi * g1
                             cb[o + j, 2] -= vi * g2
-                    if (si | sj) & ERODED or _opens(f, i, j, d0, d1, d2, r):
+                    if (si | sj) & ERODED:
                         continue
+                if moments is not None:
+                    srow = _pair_moment(srow, mb, o + j if j < n_owned else -1, d0, d1, d2,
+                                        vj * g, vi * g)
+                if (si | sj) and _opens(f, i, j, d0, d1, d2, r):
+                    continue
                 qj = slots[j] if j < n_owned else -1
                 if qi >= 0 or qj >= 0:  # colour gradient and flatness near another body
                     wij = SIGMA[kid] * inv_h * inv_h * inv_h * w
@@ -456,19 +495,27 @@ def kinematics(pairs, f, B, use_correction, kid, nchunk=1, slot=None, cracks=Fal
             buf[o + i, 6] += l6
             buf[o + i, 7] += l7
             buf[o + i, 8] += l8
+            if moments is not None:
+                for a in range(6):
+                    mb[o + i, a] = srow[a]
     L = reduce_spans(buf, first, start, n_owned).reshape((n_owned, 3, 3))
     for i in prange(n_owned):
         L[i] /= rho[i]
-    if use_correction:
-        for i in prange(n_owned):
-            L[i] = L[i] @ B[i].T  # sum_j dv_a (B grad)_b = sum_c (sum_j dv_a grad_c) B_bc
+    if moments is not None:
+        moments[:] = reduce_spans(mb, first, start, n_owned)
     return L, _reduce(kg), reduce_spans(cb, first, start, n_owned if cracks else 0)
 
 
 @njit(cache=True)
 def velocity_gradient(pairs, f, B, use_correction, kid, nchunk=1):
-    """The velocity gradient (n_owned, 3, 3) [1/s] of :func:`kinematics` alone."""
-    L, _kg, _c = kinematics(pairs, f, B, use_correction, kid, nchunk)
+    """The velocity gradient (n_owned, 3, 3) [1/s] of :func:`kinematics` alone.
+
+    With ``use_correction``, that of the corrected kernel gradients B_i grad_i W_ij, B (n_owned,
+    6) from :func:`correction_matrix`.
+    """
+    L, _kg, _c = kinematics(pairs, f, kid, nchunk)
+    if use_correction:
+        correct_gradient(L, B)
     return L
 
 

@@ -50,7 +50,6 @@ from dataclasses import dataclass
 import numba
 import numpy as np
 
-from solver import tensors
 from solver.materials import slots
 from solver.materials.state import Deformation, MaterialResponse, MaterialState
 
@@ -74,7 +73,6 @@ from .particles import Particles
 PHASES = ("neighbours", "forces", "material", "integration")
 _NO_VISC = np.zeros(0)  # the Monaghan form reads no per-particle AV state
 _NO_RATE = np.zeros((0, 6))
-_NO_B = np.zeros((0, 3, 3))  # no correction: kinematics reads no B
 
 #: owned particles a numba thread must have before a step uses it. On an idle 2-core machine
 #: 2 threads beat 1 at every size measured (docs/performance.md: 1.35x at 664 particles, 1.5x
@@ -214,6 +212,7 @@ class Solver:
         self._div_v = None
         self._skin = 0.0
         self._spring = None  # (steps, p.x, contact spring energy) of the last force stage
+        self._correction = None  # (steps, B) of the last kinematic stage, with the correction
 
     # -- setup ---------------------------------------------------------------------------------
     @contextmanager
@@ -370,13 +369,16 @@ class Solver:
         f, _ = self._pair_arrays(p)
         pairs = self.neighbours
         nchunk, spans = self._chunks()
-        if self.params.use_correction:
-            B = self._correction(p, f, nchunk, spans)
-        else:
-            B = _NO_B
+        moments = np.empty((len(p), 6)) if self.params.use_correction else None
         cracks = bool(np.any(f.state & (OPEN | ERODED)))
-        L, KG, C = equations.kinematics(pairs, f, B, self.params.use_correction, self._kid,
-                                        nchunk, self._normal_slots, cracks, spans)
+        L, KG, C = equations.kinematics(pairs, f, self._kid, nchunk, self._normal_slots, cracks,
+                                        spans, moments)
+        if moments is not None:
+            plain = (self._ceramic[p.mat] if not self.params.correct_ceramics
+                     else np.zeros(len(p), np.bool_))
+            B = equations.correction_from_moments(moments, plain, nchunk)
+            equations.correct_gradient(L, B)
+            self._correction = (self.steps, B)
         p.normal, p.flatness, p.crack = equations.unit_normals(KG, self._normal_slots, C, p.h)
         D, W = equations.strain_rate_and_spin(L)
         rho_dot = equations.continuity_rate(p.rho, L)
@@ -408,9 +410,9 @@ class Solver:
             visc = _NO_VISC
         B = None
         nchunk, spans = self._chunks()
-        if self.params.use_correction:  # at this stage's positions, every row (ghosts too)
-            B6 = tensors.from_matrix(self._correction(source, f, nchunk, spans))
-            (B,) = self._gather(_WithArrays(source, correction=B6), ("correction",))
+        if self.params.use_correction:  # the step's kinematic stage's, every row (ghosts too)
+            (B,) = self._gather(_WithArrays(source, correction=self._stage_correction()),
+                                ("correction",))
         accel, diss, av = equations.momentum_rate(self.neighbours, f, sigma, R, visc, rate,
                                                   self._momentum, self._kid, nchunk, B, spans)
         if self._colour:
@@ -426,15 +428,18 @@ class Solver:
         self.timings["forces"] += time.perf_counter() - t0
         return ForceRates(accel, diss, av, heat_c, float(spring.sum()))
 
-    def _correction(self, p, f: PairArrays, nchunk: int, spans) -> np.ndarray:
-        """B of the owned rows (:func:`.equations.correction_matrix`).
+    def _stage_correction(self) -> np.ndarray:
+        """B (n_owned, 6) of this step's kinematic stage, which the force stage uses.
 
-        I in the rows of ceramic materials unless ``params.correct_ceramics``.
+        I in the rows of ceramic materials unless ``params.correct_ceramics``. The kinematic
+        stage sums the moments inside its pair loop, at the midpoint positions; the force stage
+        half a step later uses that B (one moment sum per step: a pass of its own cost a third of
+        the step). The force stays antisymmetric per pair whichever B it uses, so momentum is
+        exact; the energy budget pairs the force with the velocity gradient as before.
         """
-        B = equations.correction_matrix(self.neighbours, f, self._kid, nchunk, spans)
-        if not self.params.correct_ceramics:
-            B[self._ceramic[p.mat]] = np.eye(3)
-        return B
+        if self._correction is None or self._correction[0] != self.steps:
+            raise RuntimeError("the force stage needs the kinematic stage of its step first")
+        return self._correction[1]
 
     def _colour_contact(self, p, f: PairArrays, accelerations: bool = True):
         """The colour law's (accel, heat, spring energy per row) (:mod:`.contact`).

@@ -110,7 +110,7 @@ def test_contact_weights_normals_and_flatness_on_a_lattice():
     pairs = NeighbourList(len(p), *build_neighbours(p.x, p.h))
     every = np.arange(len(p), dtype=np.int32)
     for _ in range(2):
-        _L, kg, c = eq.kinematics(pairs, pair_arrays(p), np.zeros((0, 3, 3)), False, 0, 3, every)
+        _L, kg, c = eq.kinematics(pairs, pair_arrays(p), 0, 3, every)
         p.normal, p.flatness, p.crack = eq.unit_normals(kg, every, c, p.h)
     h = 1.3 * DX
     d = p.x[:, None, :] - p.x[None, :, :]

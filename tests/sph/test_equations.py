@@ -25,7 +25,7 @@ def _block(jitter=0.0):
 def test_velocity_gradient_of_linear_field_interior_and_corrected():
     p, pairs = _block()
     interior = np.all((p.x > 3.0 * DX) & (p.x < 5.0 * DX), axis=1)  # > 2h from every face
-    L = eq.velocity_gradient(pairs, pair_arrays(p), np.zeros((0, 3, 3)), False, 0, 1)
+    L = eq.velocity_gradient(pairs, pair_arrays(p), np.zeros((0, 6)), False, 0, 1)
     # plain SPH on the lattice: off by the lattice moment (0.9935 I, test_kernels) inside, and
     # badly off at the free surface where the kernel is truncated
     assert np.abs(L[interior] - GRAD).max() < 0.01 * np.abs(GRAD).max()
@@ -47,6 +47,7 @@ def test_velocity_gradient_of_linear_field_interior_and_corrected():
     # edges included; the jittered corners (lam down to ~0.17) are held at B <= 4 I
     assert well.sum() > 0.9 * len(p) and (~well).sum() > 0
     assert np.allclose(Lc[well], GRAD, atol=1e-9 * np.abs(GRAD).max())
+    B = tensors.to_matrix(B)
     assert np.allclose(B[well], np.linalg.inv(M[well]), rtol=1e-9, atol=1e-9)
     assert np.linalg.eigvalsh(B[~well]).max() <= 1.0 / eq.CORRECTION_MIN_EIGENVALUE * (1 + 1e-12)
 
@@ -115,8 +116,8 @@ def test_chunked_accumulation_equals_serial():
     args = (pairs, pair_arrays(p))
     prm = eq.MomentumParameters(1.0, 2.0, 0.01, 1.3, 4.0)
     for kid in (0, 1):
-        L1 = eq.velocity_gradient(*args, np.zeros((0, 3, 3)), False, kid, 1)
-        L5 = eq.velocity_gradient(*args, np.zeros((0, 3, 3)), False, kid, 5)
+        L1 = eq.velocity_gradient(*args, np.zeros((0, 6)), False, kid, 1)
+        L5 = eq.velocity_gradient(*args, np.zeros((0, 6)), False, kid, 5)
         assert np.allclose(L1, L5, rtol=0, atol=1e-12 * np.abs(L1).max())
         m1 = eq.momentum_rate(*args, sigma, R, np.zeros(0), np.zeros((0, 6)), prm, kid, 1)
         m5 = eq.momentum_rate(*args, sigma, R, np.zeros(0), np.zeros((0, 6)), prm, kid, 5)
@@ -127,8 +128,8 @@ def test_chunked_accumulation_equals_serial():
         m5s = eq.momentum_rate(*args, sigma, R, np.zeros(0), np.zeros((0, 6)), prm, kid, 5, None,
                                spans)
         assert all(np.array_equal(a, b) for a, b in zip(m5, m5s, strict=True))
-        L5s = eq.kinematics(*args, np.zeros((0, 3, 3)), False, kid, 5, None, False, spans)[0]
-        assert np.array_equal(eq.kinematics(*args, np.zeros((0, 3, 3)), False, kid, 5)[0], L5s)
+        L5s = eq.kinematics(*args, kid, 5, None, False, spans)[0]
+        assert np.array_equal(eq.kinematics(*args, kid, 5)[0], L5s)
 
 
 def test_chunks_share_the_listed_pairs_and_their_buffers_hold_every_row_they_write():
@@ -177,13 +178,12 @@ def test_stress_force_does_the_work_of_the_stress_power_with_and_without_correct
     # correction of SPHParameters.correct_ceramics = False pairs per particle just the same)
     some = np.arange(len(p)) % 2 == 0
     for corrected, rows in ((False, None), (True, None), (True, some)):
-        B3 = eq.correction_matrix(pairs, f, 0, 1) if corrected else np.zeros((0, 3, 3))
+        B = eq.correction_matrix(pairs, f, 0, 1) if corrected else np.zeros((0, 6))
         if rows is not None:
-            B3[rows] = np.eye(3)
-        L = eq.velocity_gradient(pairs, f, B3, corrected, 0, 1)
-        B6 = tensors.from_matrix(B3) if corrected else None
+            B[rows] = [1.0, 1.0, 1.0, 0.0, 0.0, 0.0]
+        L = eq.velocity_gradient(pairs, f, B, corrected, 0, 1)
         a, _diss, _av = eq.momentum_rate(pairs, f, sigma, z, np.zeros(0), np.zeros((0, 6)),
-                                         prm, 0, 1, B6)
+                                         prm, 0, 1, B if corrected else None)
         stress_power = (p.m / p.rho * np.einsum("iab,iab->i", tensors.to_matrix(sigma), L)).sum()
         kinetic_power = (p.m[:, None] * p.v * a).sum()
         assert abs(kinetic_power + stress_power) < 1e-9 * np.abs(p.m[:, None] * p.v * a).sum()

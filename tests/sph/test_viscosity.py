@@ -164,7 +164,7 @@ def test_switched_viscosities_heat_exactly_what_they_take_from_kinetic_energy(av
     p.sound_speed = np.full(len(p), 5000.0)
     pairs = NeighbourList(len(p), *build_neighbours(p.x, p.h))
     f = pair_arrays(p)
-    L = eq.velocity_gradient(pairs, f, np.zeros((0, 3, 3)), False, 0, 1)
+    L = eq.velocity_gradient(pairs, f, np.zeros((0, 6)), False, 0, 1)
     rate = np.zeros((0, 6))
     if av == "bulk":
         visc = eq.bulk_viscosity(L, p.rho, p.h, p.sound_speed, 1.0, 2.0)
