@@ -7,7 +7,7 @@ from solver.sph import equations as eq
 from solver.sph.kernels import kernel_pair
 from solver.sph.lattice import box
 from solver.sph.neighbours import build_neighbours
-from solver.sph.pairs import NeighbourList, pair_arrays
+from solver.sph.pairs import ERODED, OPEN, NeighbourList, pair_arrays
 
 DX = 1.0e-3
 # a general velocity gradient (1/s): stretch, shear and rotation
@@ -22,6 +22,40 @@ def _block(jitter=0.0):
     return p, NeighbourList(len(p), *build_neighbours(p.x, p.h))
 
 
+def _moments_by_hand(p, pairs, skip=None):
+    """M_i = sum_j V_j (x_j - x_i) (x) grad_i W_ij, pair by pair; no pair with a ``skip`` row."""
+    M = np.zeros((len(p), 3, 3))
+    for i in range(len(p)):
+        for j in pairs.indices[pairs.offsets[i]:pairs.offsets[i + 1]]:
+            if skip is not None and (skip[i] or skip[j]):
+                continue
+            d = p.x[i] - p.x[j]
+            g, _w = kernel_pair(np.linalg.norm(d), 2.0 / (p.h[i] + p.h[j]), 0)
+            M[i] -= p.m[j] / p.rho[j] * g * np.outer(d, d)  # grad_i W = g d
+            M[j] -= p.m[i] / p.rho[i] * g * np.outer(d, d)
+    return M
+
+
+def test_kinematics_sums_the_moment_matrices_in_its_pair_loop():
+    # the solver's correction: the moments summed in the velocity gradient's own loop, over
+    # the pairs of correction_matrix (crack-opening pairs in, pairs with an eroded particle out)
+    p, pairs = _block(jitter=0.2)
+    f = pair_arrays(p)
+    rng = np.random.default_rng(7)
+    f.state[rng.random(len(p)) < 0.05] = OPEN  # v = GRAD x stretches: many such pairs open
+    f.state[rng.random(len(p)) < 0.05] = ERODED
+    moments = np.empty((len(p), 6))
+    L, _kg, _c = eq.kinematics(pairs, f, 0, 3, None, True, None, moments)
+    M = _moments_by_hand(p, pairs, skip=f.state == ERODED)
+    assert np.allclose(tensors.to_matrix(moments), M, rtol=1e-12, atol=1e-12 * np.abs(M).max())
+    # and the velocity gradient is the one of the loop without them
+    assert np.allclose(L, eq.kinematics(pairs, f, 0, 3, None, True)[0], rtol=1e-12,
+                       atol=1e-12 * np.abs(L).max())
+    assert not np.allclose(L, eq.kinematics(pairs, pair_arrays(p), 0, 3)[0])  # pairs opened
+    B = eq.correction_from_moments(moments, f.state == 0, 3)
+    assert np.array_equal(B[f.state == 0], np.tile([1.0, 1, 1, 0, 0, 0], ((f.state == 0).sum(), 1)))
+
+
 def test_velocity_gradient_of_linear_field_interior_and_corrected():
     p, pairs = _block()
     interior = np.all((p.x > 3.0 * DX) & (p.x < 5.0 * DX), axis=1)  # > 2h from every face
@@ -33,14 +67,7 @@ def test_velocity_gradient_of_linear_field_interior_and_corrected():
     p, pairs = _block(jitter=0.2)
     B = eq.correction_matrix(pairs, pair_arrays(p), 0, 3)
     Lc = eq.velocity_gradient(pairs, pair_arrays(p), B, True, 0, 3)
-    # the moment matrix M_i = sum_j V_j (x_j - x_i) (x) grad_i W_ij by hand, pair by pair
-    M = np.zeros((len(p), 3, 3))
-    for i in range(len(p)):
-        for j in pairs.indices[pairs.offsets[i]:pairs.offsets[i + 1]]:
-            d = p.x[i] - p.x[j]
-            g, _w = kernel_pair(np.linalg.norm(d), 2.0 / (p.h[i] + p.h[j]), 0)
-            M[i] -= p.m[j] / p.rho[j] * g * np.outer(d, d)  # grad_i W = g d
-            M[j] -= p.m[i] / p.rho[i] * g * np.outer(d, d)
+    M = _moments_by_hand(p, pairs)
     lam = np.linalg.eigvalsh(M)[:, 0]
     well = lam >= eq.CORRECTION_MIN_EIGENVALUE
     # corrected: exact for a linear field wherever M is inverted as it is, free faces and
