@@ -201,7 +201,7 @@ def _pair_moment(srow, buf, q, d0, d1, d2, wj, wi):
     """One pair's share of the moment matrices, (x_j - x_i) (x) grad_i W = -g d (x) d.
 
     Returns row i's sums ``srow`` (Voigt, a 6-tuple) minus wj d (x) d; subtracts wi d (x) d
-    from buffer row ``q`` (row j's) unless q < 0 (j is a ghost). wj = V_j g, wi = V_i g.
+    from buffer row ``q`` (row j's) unless q < 0 (j is a ghost). wj = m_j g, wi = m_i g (divided by rho later).
     """
     a0, a1, a2, a3, a4, a5 = d0 * d0, d1 * d1, d2 * d2, d0 * d1, d1 * d2, d2 * d0
     if q >= 0:
@@ -217,7 +217,14 @@ def _pair_moment(srow, buf, q, d0, d1, d2, wj, wi):
 
 @njit(cache=True, parallel=True, error_model="numpy")
 def correction_matrix(pairs, f, kid, nchunk=1, spans=None):
-    """Kernel-gradient correction B_i = (sum_j V_j (x_j - x_i) (x) grad_i W_ij)^-1 [Bonet1999].
+    """Kernel-gradient correction B_i = M_i^-1 [Bonet1999] of the moment matrix
+    M_i = (1/rho_i) sum_j m_j (x_j - x_i) (x) grad_i W_ij.
+
+    M has the weight m_j / rho_i of :func:`kinematics`' velocity gradient, so that for a linear
+    field v = G x the plain L_i is G M_i and the corrected L_i B_i is G exactly, also where
+    rho_j differs from rho_i (the bonded SiC/Al interface of one body); Bonet & Lok's volume
+    weight m_j / rho_j weighs each neighbour j off by rho_i / rho_j there (an Al particle's SiC
+    neighbours by 16 %, 2703 against 3215 kg/m^3) and L B is not G.
 
     ``pairs`` a half :class:`~solver.sph.pairs.NeighbourList` (each pair once), ``f`` the
     :class:`~solver.sph.pairs.PairArrays`, ``kid`` the kernel id. Returns B (n_owned, 6),
@@ -230,7 +237,6 @@ def correction_matrix(pairs, f, kid, nchunk=1, spans=None):
         spans = chunk_spans(pairs, nchunk)
     bounds, first, start = spans
     buf = np.zeros((start[nchunk], 6))
-    vol = m / rho
     for c in prange(nchunk):
         lo, hi = bounds[c], bounds[c + 1]
         o = start[c] - first[c]  # buffer row of row 0 in this chunk's span
@@ -252,18 +258,20 @@ def correction_matrix(pairs, f, kid, nchunk=1, spans=None):
                 if g == 0.0:
                     continue
                 srow = _pair_moment(srow, buf, o + j if j < n_owned else -1, d0, d1, d2,
-                                    vol[j] * g, vol[i] * g)
+                                    m[j] * g, m[i] * g)
             for a in range(6):
                 buf[r, a] = srow[a]
-    return correction_from_moments(reduce_spans(buf, first, start, n_owned),
-                                   np.zeros(n_owned, np.bool_), nchunk)
+    M6 = reduce_spans(buf, first, start, n_owned)
+    for i in prange(n_owned):
+        M6[i] /= rho[i]
+    return correction_from_moments(M6, np.zeros(n_owned, np.bool_), nchunk)
 
 
 @njit(cache=True, parallel=True, error_model="numpy")
 def correction_from_moments(M6, plain, nchunk=1):
     """B_i = M_i^-1 of the moment matrices ``M6`` (n, 6), I where ``plain[i]``; (n, 6) [6].
 
-    M_i = sum_j V_j (x_j - x_i) (x) grad_i W_ij is symmetric and positive semi-definite (the
+    M_i = (1/rho_i) sum_j m_j (x_j - x_i) (x) grad_i W_ij is symmetric and positive semi-definite (the
     spline's W' <= 0); it is inverted in its principal frame with each eigenvalue held at or
     above :data:`CORRECTION_MIN_EIGENVALUE`, so that B amplifies a gradient at most that many
     times over: at a flat free face M's normal eigenvalue is about 0.5 (half the kernel), but a
@@ -448,7 +456,7 @@ def kinematics(pairs, f, kid, nchunk=1, slot=None, cracks=False, spans=None, mom
                         continue
                 if moments is not None:
                     srow = _pair_moment(srow, mb, o + j if j < n_owned else -1, d0, d1, d2,
-                                        vj * g, vi * g)
+                                        m[j] * g, m[i] * g)
                 if (si | sj) and _opens(f, i, j, d0, d1, d2, r):
                     continue
                 qj = slots[j] if j < n_owned else -1
@@ -503,6 +511,8 @@ def kinematics(pairs, f, kid, nchunk=1, slot=None, cracks=False, spans=None, mom
         L[i] /= rho[i]
     if moments is not None:
         moments[:] = reduce_spans(mb, first, start, n_owned)
+        for i in prange(n_owned):
+            moments[i] /= rho[i]
     return L, _reduce(kg), reduce_spans(cb, first, start, n_owned if cracks else 0)
 
 

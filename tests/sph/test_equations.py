@@ -22,8 +22,9 @@ def _block(jitter=0.0):
     return p, NeighbourList(len(p), *build_neighbours(p.x, p.h))
 
 
-def _moments_by_hand(p, pairs, skip=None):
-    """M_i = sum_j V_j (x_j - x_i) (x) grad_i W_ij, pair by pair; no pair with a ``skip`` row."""
+def _moments_by_hand(p, pairs, skip=None, volume_weight=False):
+    """M_i = (1/rho_i) sum_j m_j (x_j - x_i) (x) grad_i W_ij, pair by pair; no pair with a
+    ``skip`` row. ``volume_weight``: Bonet & Lok's sum_j (m_j / rho_j) ... instead."""
     M = np.zeros((len(p), 3, 3))
     for i in range(len(p)):
         for j in pairs.indices[pairs.offsets[i]:pairs.offsets[i + 1]]:
@@ -31,8 +32,9 @@ def _moments_by_hand(p, pairs, skip=None):
                 continue
             d = p.x[i] - p.x[j]
             g, _w = kernel_pair(np.linalg.norm(d), 2.0 / (p.h[i] + p.h[j]), 0)
-            M[i] -= p.m[j] / p.rho[j] * g * np.outer(d, d)  # grad_i W = g d
-            M[j] -= p.m[i] / p.rho[i] * g * np.outer(d, d)
+            dd = g * np.outer(d, d)  # (x_j - x_i) (x) grad_i W = -g d (x) d
+            M[i] -= p.m[j] / (p.rho[j] if volume_weight else p.rho[i]) * dd
+            M[j] -= p.m[i] / (p.rho[i] if volume_weight else p.rho[j]) * dd
     return M
 
 
@@ -77,6 +79,30 @@ def test_velocity_gradient_of_linear_field_interior_and_corrected():
     B = tensors.to_matrix(B)
     assert np.allclose(B[well], np.linalg.inv(M[well]), rtol=1e-9, atol=1e-9)
     assert np.linalg.eigvalsh(B[~well]).max() <= 1.0 / eq.CORRECTION_MIN_EIGENVALUE * (1 + 1e-12)
+
+
+def test_corrected_velocity_gradient_is_exact_across_a_density_jump():
+    # one body of two densities, as the bonded SiC / Al 6061-T651 plate (3215 / 2703 kg/m^3,
+    # the same lattice): the moment matrix carries the velocity gradient's weight m_j / rho_i,
+    # so L_i B_i = G for v = G x at the interface as well; Bonet & Lok's volume weight
+    # m_j / rho_j weighs an Al particle's SiC neighbours by rho_Al / rho_SiC and misses G there
+    p, pairs = _block(jitter=0.2)
+    upper = p.x[:, 2] > 4e-3
+    p.rho[upper] = 3215.0
+    p.rho[~upper] = 2703.0
+    p.m[:] = p.rho * DX**3
+    f = pair_arrays(p)
+    B = eq.correction_matrix(pairs, f, 0, 3)
+    Lc = eq.velocity_gradient(pairs, f, B, True, 0, 3)
+    M = _moments_by_hand(p, pairs)
+    well = np.linalg.eigvalsh(M)[:, 0] >= eq.CORRECTION_MIN_EIGENVALUE
+    interface = well & (np.abs(p.x[:, 2] - 4e-3) < 1.5 * DX)  # within the kernel of the jump
+    assert interface.sum() > 50
+    assert np.allclose(Lc[well], GRAD, atol=1e-9 * np.abs(GRAD).max())
+    Mv = _moments_by_hand(p, pairs, volume_weight=True)
+    L_volume = np.einsum("nab,nbc->nac", eq.velocity_gradient(pairs, f, np.zeros((0, 6)), False,
+                                                              0, 1), np.linalg.inv(Mv))
+    assert np.abs(L_volume[interface] - GRAD).max() > 0.02 * np.abs(GRAD).max()
 
 
 def test_strain_rate_spin_and_continuity():
