@@ -201,7 +201,8 @@ def _pair_moment(srow, buf, q, d0, d1, d2, wj, wi):
     """One pair's share of the moment matrices, (x_j - x_i) (x) grad_i W = -g d (x) d.
 
     Returns row i's sums ``srow`` (Voigt, a 6-tuple) minus wj d (x) d; subtracts wi d (x) d
-    from buffer row ``q`` (row j's) unless q < 0 (j is a ghost). wj = m_j g, wi = m_i g (divided by rho later).
+    from buffer row ``q`` (row j's) unless q < 0 (j is a ghost). wj = m_j g, wi = m_i g (each
+    row's sum is divided by its density afterwards).
     """
     a0, a1, a2, a3, a4, a5 = d0 * d0, d1 * d1, d2 * d2, d0 * d1, d1 * d2, d2 * d0
     if q >= 0:
@@ -217,14 +218,14 @@ def _pair_moment(srow, buf, q, d0, d1, d2, wj, wi):
 
 @njit(cache=True, parallel=True, error_model="numpy")
 def correction_matrix(pairs, f, kid, nchunk=1, spans=None):
-    """Kernel-gradient correction B_i = M_i^-1 [Bonet1999] of the moment matrix
-    M_i = (1/rho_i) sum_j m_j (x_j - x_i) (x) grad_i W_ij.
+    """Kernel-gradient correction B_i = M_i^-1 [Bonet1999] of the moment matrices M_i.
 
-    M has the weight m_j / rho_i of :func:`kinematics`' velocity gradient, so that for a linear
-    field v = G x the plain L_i is G M_i and the corrected L_i B_i is G exactly, also where
-    rho_j differs from rho_i (the bonded SiC/Al interface of one body); Bonet & Lok's volume
-    weight m_j / rho_j weighs each neighbour j off by rho_i / rho_j there (an Al particle's SiC
-    neighbours by 16 %, 2703 against 3215 kg/m^3) and L B is not G.
+    M_i = (1/rho_i) sum_j m_j (x_j - x_i) (x) grad_i W_ij has the weight m_j / rho_i of
+    :func:`kinematics`' velocity gradient, so that for a linear field v = G x the plain L_i is G
+    M_i and the corrected L_i B_i is G exactly, also where rho_j differs from rho_i (the bonded
+    SiC/Al interface of one body); Bonet & Lok's volume weight m_j / rho_j weighs each neighbour
+    j off by rho_i / rho_j there (an Al particle's SiC neighbours by 16 %, 2703 against 3215
+    kg/m^3) and L B is not G.
 
     ``pairs`` a half :class:`~solver.sph.pairs.NeighbourList` (each pair once), ``f`` the
     :class:`~solver.sph.pairs.PairArrays`, ``kid`` the kernel id. Returns B (n_owned, 6),
@@ -271,14 +272,14 @@ def correction_matrix(pairs, f, kid, nchunk=1, spans=None):
 def correction_from_moments(M6, plain, nchunk=1):
     """B_i = M_i^-1 of the moment matrices ``M6`` (n, 6), I where ``plain[i]``; (n, 6) [6].
 
-    M_i = (1/rho_i) sum_j m_j (x_j - x_i) (x) grad_i W_ij is symmetric and positive semi-definite (the
-    spline's W' <= 0); it is inverted in its principal frame with each eigenvalue held at or
-    above :data:`CORRECTION_MIN_EIGENVALUE`, so that B amplifies a gradient at most that many
-    times over: at a flat free face M's normal eigenvalue is about 0.5 (half the kernel), but a
-    failed particle left with one or two neighbours has 1e-4, and its B (1e4) would turn the
-    pressure it keeps into forces far beyond what the time step resolves. Rows without
-    neighbours get I. B = V diag(1 / max(lam, lam_min)) V^T is symmetric to the last bit (each
-    entry the same products in the same order as its mirror).
+    M_i = (1/rho_i) sum_j m_j (x_j - x_i) (x) grad_i W_ij is symmetric and positive
+    semi-definite (the spline's W' <= 0); it is inverted in its principal frame with each
+    eigenvalue held at or above :data:`CORRECTION_MIN_EIGENVALUE`, so that B amplifies a
+    gradient at most that many times over: at a flat free face M's normal eigenvalue is about
+    0.5 (half the kernel), but a failed particle left with one or two neighbours has 1e-4, and
+    its B (1e4) would turn the pressure it keeps into forces far beyond what the time step
+    resolves. Rows without neighbours get I. B = V diag(1 / max(lam, lam_min)) V^T is symmetric
+    to the last bit (each entry the same products in the same order as its mirror).
     """
     n = M6.shape[0]
     B6 = np.zeros((n, 6))
@@ -359,7 +360,8 @@ def _opens(f, i, j, d0, d1, d2, r):
 
 
 @njit(cache=True, parallel=True, error_model="numpy", fastmath=True)
-def kinematics(pairs, f, kid, nchunk=1, slot=None, cracks=False, spans=None, moments=None):
+def kinematics(pairs, f, kid, nchunk=1, slot=None, cracks=False, spans=None, moments=None,
+               plain=None):
     """Velocity gradient of the owned rows; colour and its gradients where asked for.
 
     L_ab = dv_a/dx_b = (1/rho_i) sum_j m_j (v_j - v_i)_a (grad_i W_ij)_b [Gray2001] (the plain
@@ -388,7 +390,10 @@ def kinematics(pairs, f, kid, nchunk=1, slot=None, cracks=False, spans=None, mom
     ``moments`` (n_owned, 6), if given, is filled with the moment matrices of
     :func:`correction_matrix`, summed over the same pairs in this loop (those of one body with no
     eroded particle, crack-opening pairs included), so that the correction costs no pass of its
-    own; without it (None) the loop is compiled without them.
+    own; without it (None) the loop is compiled without them. With ``moments``, ``plain``
+    (n_owned,) bool marks the rows that keep the plain gradient (B = I: ceramics under
+    ``correct_ceramics = False``): their rows of ``moments`` are 0 and a pair of two such rows
+    writes no moment (the other rows' sums are the same, in the same order).
 
     Returns
     -------
@@ -455,8 +460,8 @@ def kinematics(pairs, f, kid, nchunk=1, slot=None, cracks=False, spans=None, mom
                     if (si | sj) & ERODED:
                         continue
                 if moments is not None:
-                    srow = _pair_moment(srow, mb, o + j if j < n_owned else -1, d0, d1, d2,
-                                        m[j] * g, m[i] * g)
+                    srow = _pair_moment(srow, mb, o + j if j < n_owned and not plain[j] else -1,
+                                        d0, d1, d2, m[j] * g, m[i] * g)
                 if (si | sj) and _opens(f, i, j, d0, d1, d2, r):
                     continue
                 qj = slots[j] if j < n_owned else -1
@@ -512,7 +517,10 @@ def kinematics(pairs, f, kid, nchunk=1, slot=None, cracks=False, spans=None, mom
     if moments is not None:
         moments[:] = reduce_spans(mb, first, start, n_owned)
         for i in prange(n_owned):
-            moments[i] /= rho[i]
+            if plain[i]:
+                moments[i] = 0.0
+            else:
+                moments[i] /= rho[i]
     return L, _reduce(kg), reduce_spans(cb, first, start, n_owned if cracks else 0)
 
 

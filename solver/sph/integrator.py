@@ -369,13 +369,15 @@ class Solver:
         f, _ = self._pair_arrays(p)
         pairs = self.neighbours
         nchunk, spans = self._chunks()
-        moments = np.empty((len(p), 6)) if self.params.use_correction else None
-        cracks = bool(np.any(f.state & (OPEN | ERODED)))
-        L, KG, C = equations.kinematics(pairs, f, self._kid, nchunk, self._normal_slots, cracks,
-                                        spans, moments)
-        if moments is not None:
+        moments = plain = None
+        if self.params.use_correction:
+            moments = np.empty((len(p), 6))
             plain = (self._ceramic[p.mat] if not self.params.correct_ceramics
                      else np.zeros(len(p), np.bool_))
+        cracks = bool(np.any(f.state & (OPEN | ERODED)))
+        L, KG, C = equations.kinematics(pairs, f, self._kid, nchunk, self._normal_slots, cracks,
+                                        spans, moments, plain)
+        if moments is not None:
             B = equations.correction_from_moments(moments, plain, nchunk)
             equations.correct_gradient(L, B)
             self._correction = (self.steps, B)

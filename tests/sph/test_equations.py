@@ -47,9 +47,16 @@ def test_kinematics_sums_the_moment_matrices_in_its_pair_loop():
     f.state[rng.random(len(p)) < 0.05] = OPEN  # v = GRAD x stretches: many such pairs open
     f.state[rng.random(len(p)) < 0.05] = ERODED
     moments = np.empty((len(p), 6))
-    L, _kg, _c = eq.kinematics(pairs, f, 0, 3, None, True, None, moments)
+    L, _kg, _c = eq.kinematics(pairs, f, 0, 3, None, True, None, moments,
+                               np.zeros(len(p), np.bool_))
     M = _moments_by_hand(p, pairs, skip=f.state == ERODED)
     assert np.allclose(tensors.to_matrix(moments), M, rtol=1e-12, atol=1e-12 * np.abs(M).max())
+    # rows that keep the plain gradient (the ceramics of correct_ceramics = False): no moments
+    # of their own, and the others' the same to the last bit
+    plain = p.x[:, 0] < 4e-3
+    some = np.empty((len(p), 6))
+    eq.kinematics(pairs, f, 0, 3, None, True, None, some, plain)
+    assert np.array_equal(some[~plain], moments[~plain]) and not some[plain].any()
     # and the velocity gradient is the one of the loop without them
     assert np.allclose(L, eq.kinematics(pairs, f, 0, 3, None, True)[0], rtol=1e-12,
                        atol=1e-12 * np.abs(L).max())
