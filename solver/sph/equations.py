@@ -460,8 +460,9 @@ def kinematics(pairs, f, kid, nchunk=1, slot=None, cracks=False, spans=None, mom
                     if (si | sj) & ERODED:
                         continue
                 if moments is not None:
-                    srow = _pair_moment(srow, mb, o + j if j < n_owned and not plain[j] else -1,
-                                        d0, d1, d2, m[j] * g, m[i] * g)
+                    q = o + j if j < n_owned and not plain[j] else -1
+                    if q >= 0 or not plain[i]:
+                        srow = _pair_moment(srow, mb, q, d0, d1, d2, m[j] * g, m[i] * g)
                 if (si | sj) and _opens(f, i, j, d0, d1, d2, r):
                     continue
                 qj = slots[j] if j < n_owned else -1

@@ -207,6 +207,7 @@ class Solver:
         self._spans = None
         self._slots = None
         self._normal_slots = None
+        self._plain = None  # the rows the correction leaves plain (_plain_rows)
         self._n = -1  # particles at the last build (-1: not initialised)
         self._x_build = None
         self._div_v = None
@@ -304,6 +305,7 @@ class Solver:
         self._spans = None  # the chunks of the new list, made on first use (_chunks)
         self._slots = equations.contact_slots(self.neighbours, body)
         self._near = np.flatnonzero(self._slots >= 0)
+        self._plain = self._plain_rows(p)
         # only the surface law reads the normals and their flatness: no slots, no colour sums
         self._normal_slots = (self._slots if self._contact.surface
                               else np.full(len(p), -1, np.int32))
@@ -311,6 +313,26 @@ class Solver:
         self._n = len(p)
         self.rebuilds += 1
         self.timings["neighbours"] += time.perf_counter() - t0
+
+    def _plain_rows(self, p: Particles) -> np.ndarray | None:
+        """Owned rows that keep the plain kernel gradient under ``use_correction`` (B = I).
+
+        The ceramics unless ``correct_ceramics``; with ``correction_scope = "contact"`` also
+        every row farther than the kernel's reach plus the skin from another body (no
+        neighbour of another body in the list just built) and from a push wall. Fixed until
+        the next rebuild, as the list is. None without the correction.
+        """
+        if not self.params.use_correction:
+            return None
+        plain = (self._ceramic[p.mat] if not self.params.correct_ceramics
+                 else np.zeros(len(p), np.bool_))
+        if self.params.correction_scope == "contact":
+            near = self._slots >= 0
+            if self.wall is not None:
+                gap = self.wall.side * (p.x[:, self.wall.axis] - self.wall.position)
+                near |= gap < SUPPORT * p.h + self._skin
+            plain = plain | ~near
+        return plain
 
     def _chunks(self) -> tuple[int, tuple]:
         """The pair loops' chunk count and :func:`.equations.chunk_spans` of the current list.
@@ -372,8 +394,7 @@ class Solver:
         moments = plain = None
         if self.params.use_correction:
             moments = np.empty((len(p), 6))
-            plain = (self._ceramic[p.mat] if not self.params.correct_ceramics
-                     else np.zeros(len(p), np.bool_))
+            plain = self._plain
         cracks = bool(np.any(f.state & (OPEN | ERODED)))
         L, KG, C = equations.kinematics(pairs, f, self._kid, nchunk, self._normal_slots, cracks,
                                         spans, moments, plain)

@@ -12,6 +12,8 @@ KERNELS = ("cubic_spline", "wendland_c2")
 CONTACT_NORMALS = ("surface", "centres", "colour")
 #: artificial-viscosity forms (see :mod:`solver.sph.equations` and docs/numerics.md)
 AV_FORMS = ("bulk", "monaghan", "balsara")
+#: where ``use_correction`` corrects the kernel gradient (:class:`SPHParameters`)
+CORRECTION_SCOPES = ("all", "contact")
 
 
 @dataclass(frozen=True)
@@ -71,6 +73,12 @@ class SPHParameters:
         stay exact). In the ceramic the corrected force makes the 3/7 mm case's ring fracture
         follow the parity of the ceramic's lattice planes (docs/numerics.md); the metals'
         contact faces are where the correction is needed (docs/numerics_failure.md).
+    correction_scope : str
+        With ``use_correction``, which particles are corrected: ``"all"`` (default) or
+        ``"contact"``, those within the kernel's reach plus the skin of another body or of a
+        push wall at the last neighbour-list rebuild (the faces whose truncated kernel makes
+        the plain velocity gradient miss half the strain rate, docs/numerics_failure.md);
+        the rest keep B = I. ``correct_ceramics`` applies on top.
     skin : float
         Verlet skin of the neighbour list as a fraction of h; the list is rebuilt when a particle
         may have moved more than half of it. 0 rebuilds every step (see benchmarks/bench_sph.py).
@@ -124,6 +132,7 @@ class SPHParameters:
     contact_friction: float = 0.0
     crack_opening: bool = True
     correct_ceramics: bool = True
+    correction_scope: str = "all"
     source: str = (
         "Monaghan 1992 ARA&A 30:543 (AV alpha=1, beta=2, CFL 0.3); von Neumann & Richtmyer "
         "1950 J. Appl. Phys. 21:232 and Landshoff 1955 LA-1930 (bulk viscosity); Balsara 1995 "
@@ -140,6 +149,9 @@ class SPHParameters:
         if self.contact_normal not in CONTACT_NORMALS:
             raise ValueError(f"unknown contact_normal {self.contact_normal!r}; known: "
                              f"{', '.join(CONTACT_NORMALS)}")
+        if self.correction_scope not in CORRECTION_SCOPES:
+            raise ValueError(f"unknown correction_scope {self.correction_scope!r}; known: "
+                             f"{', '.join(CORRECTION_SCOPES)}")
         if self.av not in AV_FORMS:
             raise ValueError(f"unknown artificial viscosity {self.av!r}; known: "
                              f"{', '.join(AV_FORMS)}")
