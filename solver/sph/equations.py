@@ -865,12 +865,11 @@ def momentum_rate(pairs, f, sigma, R, visc, rate, prm, kid, nchunk=1, B=None, sp
     x, v, m, rho, h, body, c, state = f.x, f.v, f.m, f.rho, f.h, f.body, f.sound_speed, f.state
     alpha, beta, eta2, h_factor, n_as, av_form = prm
     corrected = B is not None
-    if corrected:
-        A9 = _corrected_stress_over_rho2(sigma, B, rho)
-        A = np.zeros((0, 6))
+    A = _stress_over_rho2(sigma, rho)
+    if corrected:  # sigma B / rho^2 = A + C: C only in the rows whose B is not I
+        C, bent = _correction_part_over_rho2(sigma, B, rho)
     else:
-        A9 = np.zeros((0, 9))
-        A = _stress_over_rho2(sigma, rho)
+        C, bent = np.zeros((0, 9)), np.zeros(0, np.bool_)
     inv_w_dx = 1.0 / w_shape(1.0 / h_factor, kid)
     if spans is None:
         spans = chunk_spans(pairs, nchunk)
@@ -925,23 +924,22 @@ def momentum_rate(pairs, f, sigma, R, visc, rate, prm, kid, nchunk=1, B=None, sp
                               fn * (R[i, 2] + R[j, 2]))
                 q3, q4, q5 = (fn * (R[i, 3] + R[j, 3]), fn * (R[i, 4] + R[j, 4]),
                               fn * (R[i, 5] + R[j, 5]))
-                if corrected:  # T_ij = A_i + A_j + ..., A = sigma B / rho^2 row-major [9]
-                    fx = ((A9[i, 0] + A9[j, 0] + q0 - pq) * gx + (A9[i, 1] + A9[j, 1] + q3) * gy
-                          + (A9[i, 2] + A9[j, 2] + q5) * gz)
-                    fy = ((A9[i, 3] + A9[j, 3] + q3) * gx + (A9[i, 4] + A9[j, 4] + q1 - pq) * gy
-                          + (A9[i, 5] + A9[j, 5] + q4) * gz)
-                    fz = ((A9[i, 6] + A9[j, 6] + q5) * gx + (A9[i, 7] + A9[j, 7] + q4) * gy
-                          + (A9[i, 8] + A9[j, 8] + q2 - pq) * gz)
-                else:
-                    t0 = A[i, 0] + A[j, 0] + q0 - pq       # the pair tensor T_ij, [6]
-                    t1 = A[i, 1] + A[j, 1] + q1 - pq
-                    t2 = A[i, 2] + A[j, 2] + q2 - pq
-                    t3 = A[i, 3] + A[j, 3] + q3
-                    t4 = A[i, 4] + A[j, 4] + q4
-                    t5 = A[i, 5] + A[j, 5] + q5
-                    fx = t0 * gx + t3 * gy + t5 * gz        # T_ij . grad_i W_ij
-                    fy = t3 * gx + t1 * gy + t4 * gz
-                    fz = t5 * gx + t4 * gy + t2 * gz
+                t0 = A[i, 0] + A[j, 0] + q0 - pq       # the pair tensor T_ij, [6]
+                t1 = A[i, 1] + A[j, 1] + q1 - pq
+                t2 = A[i, 2] + A[j, 2] + q2 - pq
+                t3 = A[i, 3] + A[j, 3] + q3
+                t4 = A[i, 4] + A[j, 4] + q4
+                t5 = A[i, 5] + A[j, 5] + q5
+                fx = t0 * gx + t3 * gy + t5 * gz        # T_ij . grad_i W_ij
+                fy = t3 * gx + t1 * gy + t4 * gz
+                fz = t5 * gx + t4 * gy + t2 * gz
+                if corrected and (bent[i] or bent[j]):  # + (C_i + C_j) . grad_i W_ij, [9]
+                    fx += ((C[i, 0] + C[j, 0]) * gx + (C[i, 1] + C[j, 1]) * gy
+                           + (C[i, 2] + C[j, 2]) * gz)
+                    fy += ((C[i, 3] + C[j, 3]) * gx + (C[i, 4] + C[j, 4]) * gy
+                           + (C[i, 5] + C[j, 5]) * gz)
+                    fz += ((C[i, 6] + C[j, 6]) * gx + (C[i, 7] + C[j, 7]) * gy
+                           + (C[i, 8] + C[j, 8]) * gz)
                 vg = vx * gx + vy * gy + vz * gz
                 heat_i = (0.5 * pi + qi) * vg
                 heat_j = (0.5 * pi + qj) * vg
@@ -975,19 +973,28 @@ def _power(t, n):
 
 
 @njit(cache=True, parallel=True, error_model="numpy")
-def _corrected_stress_over_rho2(sigma, B, rho):
-    """sigma_i B_i / rho_i^2 as a row-major [9] (both given as [6], symmetric)."""
+def _correction_part_over_rho2(sigma, B, rho):
+    """C_i = sigma_i (B_i - I) / rho_i^2 as a row-major [9], and whether B_i is not I.
+
+    Both given as [6], symmetric. The rows the correction leaves plain add nothing to a pair's
+    force (:func:`momentum_rate` adds C only where a pair has a row with B not I).
+    """
     n = sigma.shape[0]
-    A = np.empty((n, 9))
+    C = np.zeros((n, 9))
+    bent = np.zeros(n, np.bool_)
     for i in prange(n):
+        if (B[i, 0] == 1.0 and B[i, 1] == 1.0 and B[i, 2] == 1.0 and B[i, 3] == 0.0
+                and B[i, 4] == 0.0 and B[i, 5] == 0.0):
+            continue
+        bent[i] = True
         inv = 1.0 / (rho[i] * rho[i])
         for a in range(3):
             for b in range(3):
                 acc = 0.0
                 for c in range(3):
-                    acc += sigma[i, _VOIGT[a, c]] * B[i, _VOIGT[c, b]]
-                A[i, 3 * a + b] = acc * inv
-    return A
+                    acc += sigma[i, _VOIGT[a, c]] * (B[i, _VOIGT[c, b]] - (1.0 if c == b else 0.0))
+                C[i, 3 * a + b] = acc * inv
+    return C, bent
 
 
 @njit(cache=True, parallel=True, error_model="numpy")
