@@ -64,8 +64,12 @@ class SPHParameters:
         pair by pair (energy and momentum exact) and a linear velocity field is differentiated
         exactly also where the kernel is truncated (free surfaces, contact faces): no particle
         then fails at a contact face where the same material as one body does not
-        (docs/numerics_failure.md). Off by default until its resolution study converges (the
-        3/7 mm case's V_r jumps at 0.6 mm with it, docs/numerics.md).
+        (docs/numerics_failure.md). Off by default: corrected everywhere, the 3/7 mm case's
+        V_r follows the parity of the ceramic's lattice planes (+-14 %), with the metals
+        alone it scatters by +-4 %; with ``correct_ceramics = False`` and
+        ``correction_scope = "contact"`` it converges as the default does (+3.9 / -3.6 %
+        from 0.75 to 0.6 to 0.5 mm) and no particle fails at a contact face
+        (docs/numerics.md, its last sections).
     correct_ceramics : bool
         With ``use_correction``, correct the particles of ceramic (JH-2) materials as well
         (True, default) or those of the metals alone (False: B_i = I for a ceramic particle;
