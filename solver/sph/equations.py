@@ -391,9 +391,10 @@ def kinematics(pairs, f, kid, nchunk=1, slot=None, cracks=False, spans=None, mom
     :func:`correction_matrix`, summed over the same pairs in this loop (those of one body with no
     eroded particle, crack-opening pairs included), so that the correction costs no pass of its
     own; without it (None) the loop is compiled without them. With ``moments``, ``plain``
-    (n_owned,) bool marks the rows that keep the plain gradient (B = I: ceramics under
-    ``correct_ceramics = False``): their rows of ``moments`` are 0 and a pair of two such rows
-    writes no moment (the other rows' sums are the same, in the same order).
+    (n_owned,) bool marks the rows that keep the plain gradient (B = I: the ceramics under
+    ``correct_ceramics = False``, the rows away from a contact under ``correction_scope =
+    "contact"``): their rows of ``moments`` are 0 and a pair of two such rows writes no moment
+    (the other rows' sums are the same, in the same order).
 
     Returns
     -------
