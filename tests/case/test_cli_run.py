@@ -45,6 +45,8 @@ def test_full_flag_overrides_quarter_in_file(capsys):
         (["--sph", "kernel=gauss"], "sph"),
         (["--sph", "h_factor=1.5"], "sph.h_factor: unknown key"),
         (["--sph", "correct_ceramics=maybe"], "correct_ceramics must be true or false"),
+        (["--sph", "correction_scope=faces"], "unknown correction_scope 'faces'; known: all, "
+                                              "contact"),
         (["no_such_case.toml"], "no such case file"),
     ],
 )
