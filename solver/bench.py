@@ -72,8 +72,7 @@ class BenchResult:
 
 #: the :class:`~solver.sph.SPHParameters` that say which physics a benchmark ran
 PHYSICS = ("kernel", "av", "use_correction", "correct_ceramics", "correction_scope",
-           "contact_normal",
-           "contact_friction", "crack_opening", "art_stress_eps", "skin")
+           "contact_normal", "contact_friction", "crack_opening", "art_stress_eps", "skin")
 
 
 def resident_bytes() -> int:

@@ -216,7 +216,7 @@ def _pair_moment(srow, buf, q, d0, d1, d2, wj, wi):
             srow[4] - wj * a4, srow[5] - wj * a5)
 
 
-@njit(cache=True, parallel=True, error_model="numpy")
+@njit(cache=True)
 def correction_matrix(pairs, f, kid, nchunk=1, spans=None):
     """Kernel-gradient correction B_i = M_i^-1 [Bonet1999] of the moment matrices M_i.
 
@@ -229,43 +229,15 @@ def correction_matrix(pairs, f, kid, nchunk=1, spans=None):
 
     ``pairs`` a half :class:`~solver.sph.pairs.NeighbourList` (each pair once), ``f`` the
     :class:`~solver.sph.pairs.PairArrays`, ``kid`` the kernel id. Returns B (n_owned, 6),
-    symmetric, in the stress's [6] order (:func:`correction_from_moments`). The solver sums
-    the same moments inside :func:`kinematics`' pair loop instead (its ``moments``).
+    symmetric, in the stress's [6] order (:func:`correction_from_moments`), every row
+    corrected. The moments are those :func:`kinematics` sums in its pair loop (``moments``),
+    where the solver takes them.
     """
-    n_owned, offsets, indices = pairs
-    x, m, rho, h, body, state = f.x, f.m, f.rho, f.h, f.body, f.state
-    if spans is None:
-        spans = chunk_spans(pairs, nchunk)
-    bounds, first, start = spans
-    buf = np.zeros((start[nchunk], 6))
-    for c in prange(nchunk):
-        lo, hi = bounds[c], bounds[c + 1]
-        o = start[c] - first[c]  # buffer row of row 0 in this chunk's span
-        for i in range(lo, hi):
-            # row i's sums in registers, from what rows before it added (the same sums, in the
-            # same order, as adding into the buffer pair by pair)
-            r = o + i
-            srow = (buf[r, 0], buf[r, 1], buf[r, 2], buf[r, 3], buf[r, 4], buf[r, 5])
-            xi0, xi1, xi2 = x[i, 0], x[i, 1], x[i, 2]
-            for k in range(offsets[i], offsets[i + 1]):
-                j = indices[k]
-                if body[j] != body[i] or (state[i] | state[j]) & ERODED:
-                    continue
-                d0 = xi0 - x[j, 0]
-                d1 = xi1 - x[j, 1]
-                d2 = xi2 - x[j, 2]
-                g, _w = kernel_pair(math.sqrt(d0 * d0 + d1 * d1 + d2 * d2),
-                                    2.0 / (h[i] + h[j]), kid)
-                if g == 0.0:
-                    continue
-                srow = _pair_moment(srow, buf, o + j if j < n_owned else -1, d0, d1, d2,
-                                    m[j] * g, m[i] * g)
-            for a in range(6):
-                buf[r, a] = srow[a]
-    M6 = reduce_spans(buf, first, start, n_owned)
-    for i in prange(n_owned):
-        M6[i] /= rho[i]
-    return correction_from_moments(M6, np.zeros(n_owned, np.bool_), nchunk)
+    n_owned = pairs[0]
+    plain = np.zeros(n_owned, np.bool_)
+    M6 = np.empty((n_owned, 6))
+    kinematics(pairs, f, kid, nchunk, None, False, spans, M6, plain)
+    return correction_from_moments(M6, plain, nchunk)
 
 
 @njit(cache=True, parallel=True, error_model="numpy")
@@ -430,7 +402,7 @@ def kinematics(pairs, f, kid, nchunk=1, slot=None, cracks=False, spans=None, mom
             qi = slots[i]
             vi = m[i] / rho[i]
             l0 = l1 = l2 = l3 = l4 = l5 = l6 = l7 = l8 = 0.0
-            if moments is not None:  # row i's moment sums in registers (correction_matrix)
+            if moments is not None:  # row i's moment sums in registers
                 srow = (mb[o + i, 0], mb[o + i, 1], mb[o + i, 2], mb[o + i, 3], mb[o + i, 4],
                         mb[o + i, 5])
             for k in range(offsets[i], offsets[i + 1]):

@@ -454,10 +454,10 @@ class Solver:
     def _stage_correction(self) -> np.ndarray:
         """B (n_owned, 6) of this step's kinematic stage, which the force stage uses.
 
-        I in the rows of ceramic materials unless ``params.correct_ceramics``. The kinematic
-        stage sums the moments inside its pair loop, at the midpoint positions; the force stage
-        half a step later uses that B (one moment sum per step: a pass of its own cost a third of
-        the step). The force stays antisymmetric per pair whichever B it uses, so momentum is
+        I in the rows it leaves plain (:meth:`_plain_rows`). The kinematic stage sums the
+        moments inside its pair loop, at the midpoint positions; the force stage half a step
+        later uses that B (one moment sum per step: a pass of its own cost a third of the
+        step). The force stays antisymmetric per pair whichever B it uses, so momentum is
         exact; the energy budget pairs the force with the velocity gradient as before.
         """
         if self._correction is None or self._correction[0] != self.steps:

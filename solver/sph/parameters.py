@@ -148,17 +148,13 @@ class SPHParameters:
     )
 
     def __post_init__(self):
-        if self.kernel not in KERNELS:
-            raise ValueError(f"unknown kernel {self.kernel!r}; known: {', '.join(KERNELS)}")
-        if self.contact_normal not in CONTACT_NORMALS:
-            raise ValueError(f"unknown contact_normal {self.contact_normal!r}; known: "
-                             f"{', '.join(CONTACT_NORMALS)}")
-        if self.correction_scope not in CORRECTION_SCOPES:
-            raise ValueError(f"unknown correction_scope {self.correction_scope!r}; known: "
-                             f"{', '.join(CORRECTION_SCOPES)}")
-        if self.av not in AV_FORMS:
-            raise ValueError(f"unknown artificial viscosity {self.av!r}; known: "
-                             f"{', '.join(AV_FORMS)}")
+        for name, label, known in (("kernel", "kernel", KERNELS),
+                                   ("contact_normal", "contact_normal", CONTACT_NORMALS),
+                                   ("correction_scope", "correction_scope", CORRECTION_SCOPES),
+                                   ("av", "artificial viscosity", AV_FORMS)):
+            if getattr(self, name) not in known:
+                raise ValueError(f"unknown {label} {getattr(self, name)!r}; known: "
+                                 f"{', '.join(known)}")
         for name in ("h_factor", "cfl", "contact_distance"):
             if not getattr(self, name) > 0:
                 raise ValueError(f"{name} must be positive, got {getattr(self, name)}")
