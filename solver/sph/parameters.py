@@ -62,27 +62,28 @@ class SPHParameters:
         gradient and in the stress term of the momentum equation alike (sigma_i B_i / rho_i^2 +
         sigma_j B_j / rho_j^2), so that the force does the work of the corrected stress power
         pair by pair (energy and momentum exact) and a linear velocity field is differentiated
-        exactly also where the kernel is truncated (free surfaces, contact faces): no particle
-        then fails at a contact face where the same material as one body does not
-        (docs/numerics_failure.md). Off by default: corrected everywhere, the 3/7 mm case's
-        V_r follows the parity of the ceramic's lattice planes (+-14 %), with the metals
-        alone it scatters by +-4 %; with ``correct_ceramics = False`` and
-        ``correction_scope = "contact"`` it converges as the default does (+3.9 / -3.6 %
-        from 0.75 to 0.6 to 0.5 mm) and no particle fails at a contact face
-        (docs/numerics.md, its last sections).
+        exactly also where the kernel is truncated (free surfaces, contact faces). On by
+        default, in the metals' contact faces alone (``correct_ceramics = False``,
+        ``correction_scope = "contact"``): there the plain gradient misses half the strain rate
+        and material fails that does not as one body (docs/numerics_failure.md); with it no
+        particle fails at a contact face, and the 3/7 mm case's V_r changes by +3.9 / -3.6 %
+        from 0.75 to 0.6 to 0.5 mm (docs/numerics.md, its last sections). Corrected
+        everywhere, that V_r follows the parity of the ceramic's lattice planes (+-14 %); the
+        metals corrected everywhere scatter by +5.5 / -6.7 %. False: the plain SPH gradient
+        everywhere (the numerics before the switch).
     correct_ceramics : bool
         With ``use_correction``, correct the particles of ceramic (JH-2) materials as well
-        (True, default) or those of the metals alone (False: B_i = I for a ceramic particle;
+        (True) or those of the metals alone (False, default: B_i = I for a ceramic particle;
         the force and the velocity gradient still pair per particle, so energy and momentum
         stay exact). In the ceramic the corrected force makes the 3/7 mm case's ring fracture
         follow the parity of the ceramic's lattice planes (docs/numerics.md); the metals'
         contact faces are where the correction is needed (docs/numerics_failure.md).
     correction_scope : str
-        With ``use_correction``, which particles are corrected: ``"all"`` (default) or
-        ``"contact"``, those within the kernel's reach plus the skin of another body or of a
-        push wall at the last neighbour-list rebuild (the faces whose truncated kernel makes
-        the plain velocity gradient miss half the strain rate, docs/numerics_failure.md);
-        the rest keep B = I. ``correct_ceramics`` applies on top.
+        With ``use_correction``, which particles are corrected: ``"contact"`` (default), those
+        within the kernel's reach plus the skin of another body or of a push wall at the last
+        neighbour-list rebuild (the faces whose truncated kernel makes the plain velocity
+        gradient miss half the strain rate, docs/numerics_failure.md), the rest keeping B = I;
+        or ``"all"``. ``correct_ceramics`` applies on top.
     skin : float
         Verlet skin of the neighbour list as a fraction of h; the list is rebuilt when a particle
         may have moved more than half of it. 0 rebuilds every step (see benchmarks/bench_sph.py).
@@ -127,7 +128,7 @@ class SPHParameters:
     art_stress_eps: float = 0.3
     art_stress_n: float = 4.0
     cfl: float = 0.3
-    use_correction: bool = False
+    use_correction: bool = True
     skin: float = 0.2
     contact_distance: float = 1.0
     contact_stiffness: float = 0.5
@@ -135,8 +136,8 @@ class SPHParameters:
     contact_normal: str = "colour"
     contact_friction: float = 0.0
     crack_opening: bool = True
-    correct_ceramics: bool = True
-    correction_scope: str = "all"
+    correct_ceramics: bool = False
+    correction_scope: str = "contact"
     source: str = (
         "Monaghan 1992 ARA&A 30:543 (AV alpha=1, beta=2, CFL 0.3); von Neumann & Richtmyer "
         "1950 J. Appl. Phys. 21:232 and Landshoff 1955 LA-1930 (bulk viscosity); Balsara 1995 "
