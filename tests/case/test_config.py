@@ -58,7 +58,7 @@ def test_toml_round_trip(tmp_path):
     c = load_case(None, {"ceramic_mm": 4.3, "backing_mm": 5.7, "v0": 866.0, "spacing_mm": 0.45,
                          "plate_mm": 37.5, "end_us": 123.4, "output_us": 0.7, "quarter": True,
                          "sph.cfl": 0.25, "sph.kernel": "wendland_c2",
-                         "sph.use_correction": True})
+                         "sph.use_correction": False})
     text = c.to_toml()
     back = load_case(write(tmp_path, text, name="case.toml"))
     assert back == c

@@ -69,13 +69,13 @@ def test_quarter_model_matches_full_model_early():
 
 @pytest.mark.slow
 def test_coarse_impact_to_a_settled_result():
-    """The quick case (6 mm SiC on 6 mm Al at 2 mm spacing) at 900 m/s: a settled perforation.
+    """The quick case (6 mm SiC on 6 mm Al at 2 mm spacing) at 1200 m/s: a settled perforation.
 
-    At the quick case's own 675 m/s the consistent SiC lets the projectile creep through the
-    coarse target, still moving at 60-120 us (no settled outcome); 900 m/s perforates and
-    settles by about 57 us.
+    At 900 m/s the coarse target (three particles across a layer) holds the projectile, still
+    creeping at 30 m/s after 200 us (no settled outcome); 1200 m/s perforates by about 39 us.
     """
-    s = run_case(load_case(QUICK, {"v0": 900.0, "end_us": 80.0}), progress=False)
+    v0 = 1200.0
+    s = run_case(load_case(QUICK, {"v0": v0, "end_us": 80.0}), progress=False)
     assert s.status in ("perforated", "stopped", "rebound")
     assert s.v_r < s.v0
     if s.status == "perforated":
@@ -84,8 +84,8 @@ def test_coarse_impact_to_a_settled_result():
         assert math.isnan(s.penetration_time_s)
     # absorbed energy by hand from the reported numbers: M_p (V0^2 - V_r^2) / 2
     m_p = s.projectile_mass_g * 1e-3
-    assert s.e_abs_j == pytest.approx(0.5 * m_p * (900.0**2 - s.v_r**2), rel=1e-12)
-    assert 0 < s.e_abs_j <= 0.5 * m_p * 900.0**2 * (1 + 1e-12)
+    assert s.e_abs_j == pytest.approx(0.5 * m_p * (v0**2 - s.v_r**2), rel=1e-12)
+    assert 0 < s.e_abs_j <= 0.5 * m_p * v0**2 * (1 + 1e-12)
     # the damaged patch on the ceramic's back face fits inside the free plate
     assert 0 < s.cone_radius_mm < 20.0 - 2 * 2.6
     assert s.energy_error < 0.02
@@ -93,9 +93,9 @@ def test_coarse_impact_to_a_settled_result():
     # (2703 kg/m^3) and through 6 mm SiC (3215 kg/m^3) + 6 mm Al; V0 M_p / (M_p + m_plug)
     area = math.pi * (12.7e-3 / 2) ** 2
     plug_al, plug_sic = area * 6e-3 * 2703.0, area * 6e-3 * 3215.0
-    assert s.v_r_bound_backing_plug == pytest.approx(900.0 * m_p / (m_p + plug_al), rel=1e-12)
+    assert s.v_r_bound_backing_plug == pytest.approx(v0 * m_p / (m_p + plug_al), rel=1e-12)
     assert s.v_r_bound_stack_plug == pytest.approx(
-        900.0 * m_p / (m_p + plug_al + plug_sic), rel=1e-12)
+        v0 * m_p / (m_p + plug_al + plug_sic), rel=1e-12)
     assert s.v_r <= s.v_r_bound_backing_plug
 
 

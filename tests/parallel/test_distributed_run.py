@@ -239,13 +239,11 @@ def test_four_ranks_agree_and_rebalance(runs):
 def test_one_and_two_ranks_agree_with_the_correction_at_the_contact_faces(tmp_path):
     # the corrected rows are decided per owned particle from its own neighbour list, and the
     # ghosts' B comes from their owners: two ranks must correct the same rows as one
-    sph = ["--sph", "use_correction=true", "--sph", "correct_ceramics=false",
-           "--sph", "correction_scope=contact"]
-    args = [str(CASE), "--end-us", "10", "--output-us", "2", "--run-to-end", *sph]
+    # (the defaults: use_correction, correct_ceramics = false, correction_scope = contact)
+    args = [str(CASE), "--end-us", "10", "--output-us", "2", "--run-to-end"]
     _solver_run([*args, "--out", tmp_path / "one.h5"])
     _solver_run([*args, "--out", tmp_path / "two.h5"], n=2)
-    _solver_run([str(CASE), "--end-us", "10", "--output-us", "2", "--run-to-end",
-                 "--out", tmp_path / "plain.h5"])
+    _solver_run([*args, "--sph", "use_correction=false", "--out", tmp_path / "plain.h5"])
     one, two, plain = (open_run(tmp_path / f"{k}.h5") for k in ("one", "two", "plain"))
     assert one.status == two.status == "finished"
     last = len(one.snapshots) - 1

@@ -19,6 +19,9 @@ from solver.sph.particles import Particles
 from solver.sph.wall import wall_parameters
 
 DX = 1.0e-3
+#: the correction in every row, ceramics included (the defaults correct the metals' contact
+#: faces alone)
+EVERYWHERE = {"use_correction": True, "correct_ceramics": True, "correction_scope": "all"}
 GRAD = np.array([[120.0, 40.0, -10.0], [-25.0, -60.0, 30.0], [15.0, 5.0, 80.0]])
 
 
@@ -43,9 +46,9 @@ def _velocity_gradient(gap: float = 2 * DX, wall_at=None, **sph) -> tuple[np.nda
 
 
 def test_metals_only_correction_is_exact_in_the_steel_and_plain_in_the_ceramic():
-    plain, p = _velocity_gradient()
-    both, _ = _velocity_gradient(use_correction=True)
-    metals, _ = _velocity_gradient(use_correction=True, correct_ceramics=False)
+    plain, p = _velocity_gradient(use_correction=False)
+    both, _ = _velocity_gradient(**EVERYWHERE)
+    metals, _ = _velocity_gradient(**{**EVERYWHERE, "correct_ceramics": False})
     steel, sic = p.mat == 0, p.mat == 1
     scale = np.abs(GRAD).max()
     # the steel: the corrected gradient, exact at its faces and edges too (M's eigenvalues on
@@ -63,11 +66,12 @@ def test_contact_scope_corrects_the_rows_within_reach_of_another_body_or_a_wall(
     # layers 3 mm and more from the other body: out of it
     reach = (SUPPORT + SPHParameters.skin) * SPHParameters.h_factor * DX
     assert 2 * DX < reach < 3 * DX
-    plain, p = _velocity_gradient(DX)
-    both, _ = _velocity_gradient(DX, use_correction=True)
-    near, _ = _velocity_gradient(DX, use_correction=True, correction_scope="contact")
+    plain, p = _velocity_gradient(DX, use_correction=False)
+    both, _ = _velocity_gradient(DX, **EVERYWHERE)
+    near, _ = _velocity_gradient(DX, **{**EVERYWHERE, "correction_scope": "contact"})
     metals, _ = _velocity_gradient(DX, use_correction=True, correction_scope="contact",
                                    correct_ceramics=False)
+    assert np.array_equal(metals, _velocity_gradient(DX)[0])  # the defaults are that scope
     face = np.isclose(p.x[:, 0], 5.5e-3) | np.isclose(p.x[:, 0], 7.5e-3)  # the facing layers
     steel = p.mat == 0
     scale = np.abs(GRAD).max()
@@ -77,8 +81,8 @@ def test_contact_scope_corrects_the_rows_within_reach_of_another_body_or_a_wall(
         assert np.abs(got[~corrected] - plain[~corrected]).max() < 1e-12 * scale
     assert np.abs(plain[face] - GRAD).max() > 0.1 * scale  # so the two differ on the face
     # a push wall under the blocks (z = 0): the rows within reach of it are corrected too
-    walled, _ = _velocity_gradient(DX, wall_at=0.0, use_correction=True,
-                                   correction_scope="contact")
+    walled, _ = _velocity_gradient(DX, wall_at=0.0,
+                                   **{**EVERYWHERE, "correction_scope": "contact"})
     by_wall = p.x[:, 2] < reach
     assert set(np.round(p.x[by_wall, 2] * 1e3, 6)) == {0.5, 1.5, 2.5}
     corrected = face | by_wall

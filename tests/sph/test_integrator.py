@@ -23,11 +23,14 @@ def _collision():
 def test_skin_and_rebuild_schedule_do_not_change_the_result():
     # pairs outside the support contribute exactly zero, so a list built with a skin (and
     # rebuilt only when a particle may have moved half of it) gives the same motion as a list
-    # rebuilt every step, up to summation-order round-off
+    # rebuilt every step, up to summation-order round-off. With the plain kernel gradient: the
+    # default correction of the contact faces corrects the rows within (SUPPORT + skin) h of
+    # another body at each rebuild (all that can come within reach before the next one), so
+    # its band of corrected rows, and the motion, follow the skin
     runs = {}
     for skin in (0.0, 0.3):
         p = _collision()
-        solver = make_solver([AL6061_ELASTIC], SPHParameters(skin=skin))
+        solver = make_solver([AL6061_ELASTIC], SPHParameters(skin=skin, use_correction=False))
         for _ in range(200):
             solver.step(p, 2.0e-8)
         runs[skin] = (p, solver.rebuilds)
