@@ -6,7 +6,7 @@ process, and prints each round and the best of each: interleaving keeps a busy o
 machine from favouring one set. NUMBA_NUM_THREADS sets the threads.
 
     python benchmarks/bench_correction.py
-    python benchmarks/bench_correction.py --rounds 5 --set default= \\
+    python benchmarks/bench_correction.py --rounds 5 --set plain=use_correction=false \\
         --set contact=use_correction=true,correct_ceramics=false,correction_scope=contact
 """
 
@@ -18,9 +18,11 @@ from solver.bench import run_bench
 from solver.cli.bench import bench_case
 from solver.cli.run import add_case_flags
 
+#: each set spelt out, so that the names keep their meaning whatever the defaults (since
+#: 2026-12-25 the defaults are "contact")
 SETS = {
-    "default": "",
-    "metals": "use_correction=true,correct_ceramics=false",
+    "plain": "use_correction=false",
+    "metals": "use_correction=true,correct_ceramics=false,correction_scope=all",
     "contact": "use_correction=true,correct_ceramics=false,correction_scope=contact",
 }
 
