@@ -14,6 +14,7 @@ CPU time includes the time spent waiting for messages).
     python benchmarks/bench_scaling.py                     # N = 1 and N = 2
     python benchmarks/bench_scaling.py --ranks 1 2 4 --steps 20
     python benchmarks/bench_scaling.py --quarter --spacing-mm 0.6   # the paper-resolution case
+    python benchmarks/bench_scaling.py --rounds 4   # interleaved, with the machine's ceiling
 """
 
 from __future__ import annotations
@@ -21,6 +22,7 @@ from __future__ import annotations
 import argparse
 import json
 import os
+import statistics
 import subprocess
 import sys
 import time
@@ -100,6 +102,79 @@ def uptime() -> str:
     return subprocess.run(["uptime"], capture_output=True, text=True).stdout.strip()
 
 
+def _worker_cmd(args, n: int) -> list[str]:
+    mpirun = Path(sys.executable).with_name("mpirun")
+    return [str(mpirun), "-n", str(n), sys.executable, __file__, "--worker",
+            "--spacing-mm", str(args.spacing_mm), "--warm", str(args.warm),
+            "--steps", str(args.steps)] + (["--quarter"] if args.quarter else []) + \
+        ([] if args.plate_mm is None else ["--plate-mm", str(args.plate_mm)])
+
+
+def _result(proc, what: str) -> dict:
+    if proc.returncode != 0:
+        sys.exit(f"{what} failed:\n{proc.stderr[-3000:]}")
+    return json.loads(proc.stdout.strip().splitlines()[-1])
+
+
+def run_ranks(args, n: int, env: dict) -> dict:
+    """One timed run on ``n`` ranks."""
+    cmd = _worker_cmd(args, n)
+    return _result(subprocess.run(cmd, capture_output=True, text=True, env=env, cwd=ROOT),
+                   f"N = {n}")
+
+
+def run_two_serial(args, env: dict) -> list[dict]:
+    """Two independent 1-rank runs at the same time: what the machine gives two processes."""
+    cmd = _worker_cmd(args, 1)
+    procs = [subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                              env=env, cwd=ROOT) for _ in range(2)]
+    out = []
+    for proc in procs:
+        stdout, stderr = proc.communicate()
+        proc.stdout, proc.stderr = stdout, stderr
+        out.append(_result(proc, "a concurrent 1-rank run"))
+    return out
+
+
+def print_run(n: int, r: dict) -> None:
+    print(f"N = {n}: {r['particles']} particles, {r['steps']} steps in {r['wall_s']:.2f} s "
+          f"-> {r['particle_steps_per_s']:.3g} particle-steps/s; owned {r['owned']}, "
+          f"ghosts {r['ghosts']}, ghost exchange {[round(s, 3) for s in r['ghost_share']]} "
+          f"of the step, {r['rebuilds']} rebuilds, t = {r['sim_time_us']:.2f} us "
+          f"(warm-up incl. compile {r['warm_s']:.1f} s)", flush=True)
+    print(f"       per rank: share of the wall time by phase {r['phases']}; CPU time / wall "
+          f"time {r['cpu_share']} (below 1: the rank waited for a core or a message)",
+          flush=True)
+
+
+def ceiling_rounds(args, env: dict) -> None:
+    """Interleaved rounds of 1 rank alone, two 1-rank runs at once, and 2 ranks.
+
+    The second gives the machine's own limit for two processes (shared caches, memory
+    bandwidth, the hypervisor): (throughput of the two together) / (throughput of one alone).
+    A 2-rank speed-up can reach it only with no cost of its own (ghost pairs, halo exchange,
+    waiting at the exchanges for the slower rank).
+    """
+    speedups, ceilings = [], []
+    for k in range(args.rounds):
+        alone = run_ranks(args, 1, env)
+        pair = run_two_serial(args, env)
+        two = run_ranks(args, 2, env)
+        rate = alone["particle_steps_per_s"]
+        ceiling = sum(r["particle_steps_per_s"] for r in pair) / rate
+        speedup = two["particle_steps_per_s"] / rate
+        speedups.append(speedup)
+        ceilings.append(ceiling)
+        print(f"round {k + 1}: 1 rank {alone['wall_s']:.2f} s; two 1-rank runs at once "
+              f"{pair[0]['wall_s']:.2f} / {pair[1]['wall_s']:.2f} s (ceiling {ceiling:.2f}); "
+              f"2 ranks {two['wall_s']:.2f} s (speed-up {speedup:.2f}; ghost exchange "
+              f"{[round(s, 3) for s in two['ghost_share']]} of the step)", flush=True)
+    median = statistics.median
+    print(f"speed-up 2 vs 1 rank: median {median(speedups):.2f}, best {max(speedups):.2f}, "
+          f"worst {min(speedups):.2f}; the machine's ceiling (two independent processes): "
+          f"median {median(ceilings):.2f}")
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--ranks", type=int, nargs="+", default=[1, 2])
@@ -109,34 +184,25 @@ def main() -> None:
     ap.add_argument("--quarter", action="store_true",
                     help="the quarter model (the paper-resolution run's), not the full one")
     ap.add_argument("--plate-mm", type=float, help="plate side (default the case's, 100 mm)")
+    ap.add_argument("--rounds", type=int, default=0,
+                    help="instead of --ranks: this many interleaved rounds of 1 rank, two "
+                         "1-rank runs at once (the machine's ceiling) and 2 ranks")
     ap.add_argument("--worker", action="store_true", help=argparse.SUPPRESS)
     args = ap.parse_args()
     if args.worker:
         worker(args.spacing_mm, args.warm, args.steps, args.quarter, args.plate_mm)
         return
-    mpirun = Path(sys.executable).with_name("mpirun")
     env = dict(os.environ, NUMBA_NUM_THREADS="1", PYTHONPATH=str(ROOT),
                OMP_WAIT_POLICY="passive")
     print(f"load before: {uptime()}")
+    if args.rounds:
+        ceiling_rounds(args, env)
+        print(f"load after:  {uptime()}")
+        return
     results = {}
     for n in args.ranks:
-        cmd = [str(mpirun), "-n", str(n), sys.executable, __file__, "--worker",
-               "--spacing-mm", str(args.spacing_mm), "--warm", str(args.warm),
-               "--steps", str(args.steps)] + (["--quarter"] if args.quarter else []) + \
-              ([] if args.plate_mm is None else ["--plate-mm", str(args.plate_mm)])
-        proc = subprocess.run(cmd, capture_output=True, text=True, env=env, cwd=ROOT)
-        if proc.returncode != 0:
-            sys.exit(f"N = {n} failed:\n{proc.stderr[-3000:]}")
-        r = json.loads(proc.stdout.strip().splitlines()[-1])
-        results[n] = r
-        print(f"N = {n}: {r['particles']} particles, {r['steps']} steps in {r['wall_s']:.2f} s "
-              f"-> {r['particle_steps_per_s']:.3g} particle-steps/s; owned {r['owned']}, "
-              f"ghosts {r['ghosts']}, ghost exchange {[round(s, 3) for s in r['ghost_share']]} "
-              f"of the step, {r['rebuilds']} rebuilds, t = {r['sim_time_us']:.2f} us "
-              f"(warm-up incl. compile {r['warm_s']:.1f} s)", flush=True)
-        print(f"       per rank: share of the wall time by phase {r['phases']}; CPU time / wall "
-              f"time {r['cpu_share']} (below 1: the rank waited for a core or a message)",
-              flush=True)
+        results[n] = r = run_ranks(args, n, env)
+        print_run(n, r)
     print(f"load after:  {uptime()}")
     base = results.get(1)
     if base is not None:

@@ -290,8 +290,9 @@ class Resolution:
     ----------
     spacing : float
         Lattice spacing dx (m). The default, 0.75 mm, is the coarsest spacing of the resolution
-        study (``docs/data/convergence.csv``: 3/7 mm at 675 m/s, V_r within 2.8 % of 0.6 mm
-        and 0.3 % of 0.5 mm; 1 mm is 13.5 % off) whose V_r moves by less than 5 % per step.
+        study (``docs/data/convergence.csv``: 3/7 mm at 675 m/s, V_r 279.6 / 292.1 / 281.9 m/s
+        at 0.75 / 0.6 / 0.5 mm, +4.5 % and -3.5 % per step; 1 mm is 10.6 % off) whose V_r
+        moves by less than 5 % per step.
     h_factor : float
         Smoothing length over spacing, h = h_factor * dx (by default the SPH core's,
         :attr:`solver.sph.SPHParameters.h_factor`).

@@ -4,8 +4,9 @@
 ``OUT/NAME.json`` with the key of its inputs (:func:`experiment_key`), and a rerun skips an
 experiment whose stored key equals the current one. The key covers the command line, the case
 it builds with every SPH parameter resolved (defaults included), the material sets it uses, and
-the source of the solver's physics (:data:`CODE_FILES`): a changed default, material constant or
-numerics change gives another key, and the experiment runs again.
+the code of the solver's physics (:data:`CODE_FILES`, without docstrings and comments): a changed
+default, material constant or numerics change gives another key, and the experiment runs again;
+an edit of the documentation does not.
 
 Examples
 --------
@@ -20,6 +21,7 @@ True
 
 from __future__ import annotations
 
+import ast
 import dataclasses
 import hashlib
 import json
@@ -38,8 +40,31 @@ CODE_FILES = ("sph", "materials", "parallel", "config.py", "geometry.py", "noses
 KEY_DIGITS = 16
 
 
+class _NoDocstrings(ast.NodeTransformer):
+    """Drops every statement that is a bare string (docstrings): they change no number."""
+
+    def visit_Expr(self, node):
+        if isinstance(node.value, ast.Constant) and isinstance(node.value.value, str):
+            return None
+        return node
+
+
+def code_text(source: str) -> str:
+    """The code of a Python source without its comments, docstrings and layout.
+
+    ``ast.dump`` of the parsed module with the bare string statements removed: an edit of a
+    docstring or a comment, or a reformatting, keeps the text; any change of the code changes
+    it (the dump's format is that of the running Python's ``ast`` module).
+    """
+    return ast.dump(_NoDocstrings().visit(ast.parse(source)))
+
+
 def code_fingerprint(root: str | Path | None = None) -> str:
-    """SHA-256 of the source files of :data:`CODE_FILES` (``.py`` files, sorted by path)."""
+    """SHA-256 of the code of :data:`CODE_FILES` (``.py`` files, sorted by path).
+
+    Each file enters as :func:`code_text`, so documentation edits keep every cached
+    experiment current, while a change of the code runs them again.
+    """
     root = Path(root) if root is not None else Path(__file__).resolve().parents[1]
     digest = hashlib.sha256()
     for entry in CODE_FILES:
@@ -47,7 +72,7 @@ def code_fingerprint(root: str | Path | None = None) -> str:
         files = sorted(path.rglob("*.py")) if path.is_dir() else [path]
         for f in files:
             digest.update(str(f.relative_to(root)).encode())
-            digest.update(f.read_bytes())
+            digest.update(code_text(f.read_text()).encode())
     return digest.hexdigest()
 
 

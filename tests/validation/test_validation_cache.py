@@ -54,6 +54,20 @@ def test_code_fingerprint_reads_the_physics_source(tmp_path):
     assert cache.code_fingerprint(tmp_path) != before
 
 
+def test_code_fingerprint_ignores_docstrings_comments_and_layout(tmp_path):
+    for entry in cache.CODE_FILES:
+        path = tmp_path / (entry if entry.endswith(".py") else f"{entry}/core.py")
+        path.parent.mkdir(parents=True, exist_ok=True)
+        path.write_text("x = 1\n")
+    core = tmp_path / "sph" / "core.py"
+    core.write_text('"""Module doc."""\n\ndef f(a):\n    """Doc."""\n    return a * 2\n')
+    before = cache.code_fingerprint(tmp_path)
+    core.write_text('"""Another doc."""\n# a comment\ndef f(a):\n    return a*2  # why\n')
+    assert cache.code_fingerprint(tmp_path) == before
+    core.write_text('def f(a):\n    return a * 3\n')
+    assert cache.code_fingerprint(tmp_path) != before
+
+
 def test_run_suite_resumes_and_reruns_on_a_changed_key(tmp_path, monkeypatch):
     suite = build_suite(QUICK)
     chosen = select(suite, ["taylor-4340-L25.4-V208", "v50-*6.4mm"])
