@@ -131,7 +131,7 @@ print(f"initial rod as measured: L {rod.final_length_mm:.3f} mm (L0 "
 # %%
 pairs = [(e, None) for e in experiments]
 if not QUICK:
-    keys = campaign.keys_of(experiments, cache.code_fingerprint())
+    keys = campaign.keys_of(experiments)
     pairs = campaign.current_records(experiments, CACHE, keys)
     done = [e.name for e, r in pairs if r and not r.get("error")]
     print(f"{CACHE.relative_to(ROOT)}: {len(done)} of {len(experiments)} experiments have a "

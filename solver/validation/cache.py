@@ -4,8 +4,9 @@
 ``OUT/NAME.json`` with the key of its inputs (:func:`experiment_key`), and a rerun skips an
 experiment whose stored key equals the current one. The key covers the command line, the case
 it builds with every SPH parameter resolved (defaults included), the material sets it uses, and
-the code of the solver's physics (:data:`CODE_FILES`, without docstrings and comments): a changed
-default, material constant or numerics change gives another key, and the experiment runs again;
+the code of the solver's physics and of the experiment's own command and measures
+(:data:`CODE_FILES`, :data:`KIND_CODE_FILES`; without docstrings and comments): a changed default,
+material constant, numerics change or measure gives another key, and the experiment runs again;
 an edit of the documentation does not.
 
 Examples
@@ -29,13 +30,15 @@ import math
 import os
 from pathlib import Path
 
-#: the source that determines a run's numbers (relative to the ``solver`` package): the SPH
-#: core, the materials, the case, the particles, the time loop, what a run means, and the
-#: Taylor and ballistic-limit commands with their measures
+#: the source that determines every run's numbers (relative to the ``solver`` package): the SPH
+#: core, the materials, the case, the particles, the time loop and what a run means
 CODE_FILES = ("sph", "materials", "parallel", "config.py", "geometry.py", "noses.py", "run.py",
               "results.py", "stopping.py", "summary.py", "timeseries.py", "tensors.py",
-              "fitting.py", "validation/taylor.py", "validation/taylor_run.py",
-              "validation/ballistic.py", "cli/taylor.py", "cli/ballistic.py", "cli/run.py")
+              "fitting.py", "cli/run.py")
+#: the source each kind of experiment adds: its command and its measures (a change of the Taylor
+#: rod's measures runs the Taylor experiments again, not the plates)
+KIND_CODE_FILES = {"taylor": ("validation/taylor.py", "validation/taylor_run.py", "cli/taylor.py"),
+                   "ballistic-limit": ("validation/ballistic.py", "cli/ballistic.py")}
 #: the key's length in hex digits
 KEY_DIGITS = 16
 
@@ -59,15 +62,20 @@ def code_text(source: str) -> str:
     return ast.dump(_NoDocstrings().visit(ast.parse(source)))
 
 
-def code_fingerprint(root: str | Path | None = None) -> str:
-    """SHA-256 of the code of :data:`CODE_FILES` (``.py`` files, sorted by path).
+def code_fingerprint(root: str | Path | None = None, kind: str | None = None) -> str:
+    """SHA-256 of the code of :data:`CODE_FILES` and of ``kind``'s :data:`KIND_CODE_FILES`.
 
-    Each file enters as :func:`code_text`, so documentation edits keep every cached
-    experiment current, while a change of the code runs them again.
+    ``kind=None`` takes every kind's files (the code key a report is labelled with). The
+    ``.py`` files enter sorted by path within each entry, each as :func:`code_text`, so
+    documentation edits keep every cached experiment current, while a change of the code runs
+    them again.
     """
+    if kind is not None and kind not in KIND_CODE_FILES:
+        raise ValueError(f"unknown experiment kind {kind!r}; known: {sorted(KIND_CODE_FILES)}")
+    kinds = sorted(KIND_CODE_FILES) if kind is None else [kind]
     root = Path(root) if root is not None else Path(__file__).resolve().parents[1]
     digest = hashlib.sha256()
-    for entry in CODE_FILES:
+    for entry in CODE_FILES + tuple(f for k in kinds for f in KIND_CODE_FILES[k]):
         path = root / entry
         files = sorted(path.rglob("*.py")) if path.is_dir() else [path]
         for f in files:

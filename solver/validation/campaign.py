@@ -17,9 +17,19 @@ from solver.validation import cache, execute
 from solver.validation.report import write_report
 
 
-def keys_of(suite, code: str) -> dict[str, str]:
-    """Each experiment's current key (name -> key)."""
-    return {e.name: cache.experiment_key(e.argv, execute.build_case(e), code) for e in suite}
+def keys_of(suite, code: str | None = None) -> dict[str, str]:
+    """Each experiment's current key (name -> key).
+
+    ``code`` is the code fingerprint for all of them; default each kind's own
+    (:func:`cache.code_fingerprint` with ``kind``).
+    """
+    codes: dict[str, str] = {}
+    for e in suite:
+        if code is None and e.kind not in codes:
+            codes[e.kind] = cache.code_fingerprint(kind=e.kind)
+    return {e.name: cache.experiment_key(e.argv, execute.build_case(e),
+                                         code if code is not None else codes[e.kind])
+            for e in suite}
 
 
 def one_parameter_set(suite):
@@ -88,7 +98,7 @@ def run_suite(suite, chosen, out: str | Path, report: str | Path, *, settings, c
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     code = cache.code_fingerprint()
-    keys = keys_of(suite, code)
+    keys = keys_of(suite)
     sph = one_parameter_set(suite)
 
     def report_now():

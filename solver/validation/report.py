@@ -256,7 +256,8 @@ def write_report(pairs, path: str | Path, *, command: str, settings, sph_paramet
     sph_parameters : solver.sph.SPHParameters
         The numerical parameters every experiment ran with.
     code_key : str
-        The fingerprint of the solver's physics source (:func:`cache.code_fingerprint`).
+        The fingerprint of the solver's physics and the experiments' code
+        (:func:`cache.code_fingerprint`, all kinds).
     figures_dir : path, optional
         The PNGs' folder (default :data:`FIGURES_DIR` beside the report).
     """

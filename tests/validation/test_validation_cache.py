@@ -40,8 +40,12 @@ def test_key_follows_parameters_materials_and_code():
     assert cache.case_inputs(base)["sph"]["alpha"] == 1.0
 
 
+def _entries():
+    return cache.CODE_FILES + tuple(f for files in cache.KIND_CODE_FILES.values() for f in files)
+
+
 def test_code_fingerprint_reads_the_physics_source(tmp_path):
-    for entry in cache.CODE_FILES:
+    for entry in _entries():
         path = tmp_path / entry
         if entry.endswith(".py"):
             path.parent.mkdir(parents=True, exist_ok=True)
@@ -55,7 +59,7 @@ def test_code_fingerprint_reads_the_physics_source(tmp_path):
 
 
 def test_code_fingerprint_ignores_docstrings_comments_and_layout(tmp_path):
-    for entry in cache.CODE_FILES:
+    for entry in _entries():
         path = tmp_path / (entry if entry.endswith(".py") else f"{entry}/core.py")
         path.parent.mkdir(parents=True, exist_ok=True)
         path.write_text("x = 1\n")
@@ -66,6 +70,23 @@ def test_code_fingerprint_ignores_docstrings_comments_and_layout(tmp_path):
     assert cache.code_fingerprint(tmp_path) == before
     core.write_text('def f(a):\n    return a * 3\n')
     assert cache.code_fingerprint(tmp_path) != before
+
+
+def test_a_kinds_measures_change_only_that_kinds_key(tmp_path):
+    for entry in _entries():
+        path = tmp_path / (entry if entry.endswith(".py") else f"{entry}/core.py")
+        path.parent.mkdir(parents=True, exist_ok=True)
+        path.write_text("x = 1\n")
+    before = {k: cache.code_fingerprint(tmp_path, kind=k) for k in ("taylor", "ballistic-limit")}
+    everything = cache.code_fingerprint(tmp_path)
+    (tmp_path / "validation" / "taylor.py").write_text("x = 2\n")      # the rod's measures
+    assert cache.code_fingerprint(tmp_path, kind="taylor") != before["taylor"]
+    assert cache.code_fingerprint(tmp_path, kind="ballistic-limit") == before["ballistic-limit"]
+    assert cache.code_fingerprint(tmp_path) != everything
+    (tmp_path / "sph" / "core.py").write_text("y = 2\n")               # the physics: both
+    assert cache.code_fingerprint(tmp_path, kind="ballistic-limit") != before["ballistic-limit"]
+    with pytest.raises(ValueError, match="unknown experiment kind"):
+        cache.code_fingerprint(tmp_path, kind="plate")
 
 
 def test_run_suite_resumes_and_reruns_on_a_changed_key(tmp_path, monkeypatch):
@@ -96,7 +117,7 @@ def test_run_suite_resumes_and_reruns_on_a_changed_key(tmp_path, monkeypatch):
     done = {e.name: r for e, r in pairs if r is not None}
     assert set(done) == {"taylor-4340-L25.4-V208", "v50-Al6061-T651-6.4mm"}
     # a change of the physics source gives new keys: both run again
-    monkeypatch.setattr(cache, "code_fingerprint", lambda root=None: "changed")
+    monkeypatch.setattr(cache, "code_fingerprint", lambda root=None, kind=None: "changed")
     campaign.run_suite(suite, chosen, tmp_path / "out", report, **kwargs)
     assert len(calls) == 4
 
