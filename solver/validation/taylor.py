@@ -27,11 +27,14 @@ Impact face
 Final length L_f
     The height of the top particle plane plus half a spacing, less ``h_face``. The top plane is
     the set of particles within half a spacing of the highest particle whose slab of +-dx/2
-    holds at least ``max(3, min_plane_fraction * n_typ)`` particles, ``n_typ`` being the median
-    slab population over all particles; its height is the median height of those particles. A
-    few stray particles above the rod therefore do not count, and a slightly uneven top plane
-    gives its median. For a lattice of planes at (k + 1/2) dx over the face, L_f is exactly the
-    lattice's length n dx.
+    holds at least ``max(3, min_plane_fraction * n_ref)`` particles; its height is the median
+    height of those particles. ``n_ref`` is the population of one lattice plane of the
+    undeformed rod, ``N dx / L0`` (N its particles), when ``l0`` is given; without it, the
+    median slab population over all particles, which a mushroom holding most of the rod
+    inflates: a rod flattened to a wide sheet with a thin tail standing on it would be read as
+    the sheet alone. A few stray particles above the rod do not count, and a slightly uneven top
+    plane gives its median. For a lattice of planes at (k + 1/2) dx over the face, L_f is
+    exactly the lattice's length n dx.
 Profile
     Bins of one spacing in height from the impact face, ``[h_face + k dx, h_face + (k+1) dx)``.
     In each bin the outline radius (below) of its particles, at the mean height of the particles
@@ -95,7 +98,7 @@ import numpy as np
 SECTOR_ARC_SPACINGS = 2.0
 #: the layer radius (a quantile of its particles' radii) at which that arc is measured
 SECTOR_RADIUS_QUANTILE = 0.9
-#: a top plane must hold at least this fraction of the median slab population
+#: a top plane must hold at least this fraction of one plane of the undeformed rod
 MIN_PLANE_FRACTION = 0.1
 #: mean plastic strain of a profile bin at and above which the bin counts as deformed (for the
 #: undeformed length X): the 0.2 % offset of a yield strength's definition
@@ -201,12 +204,14 @@ def _outline(u: np.ndarray, v: np.ndarray, h: np.ndarray, dx: float, quarter: bo
     return (float(np.sqrt(np.mean(outline**2))), r_max + 0.5 * dx, float(np.mean(h[rim])))
 
 
-def _top_plane_height(h_sorted: np.ndarray, dx: float, min_plane_fraction: float) -> float:
+def _top_plane_height(h_sorted: np.ndarray, dx: float, min_plane_fraction: float,
+                      plane_population: float | None = None) -> float:
     """Median height of the top particle plane (see the module's definition of L_f)."""
     lo = np.searchsorted(h_sorted, h_sorted - 0.5 * dx, side="left")
     hi = np.searchsorted(h_sorted, h_sorted + 0.5 * dx, side="right")
     population = hi - lo
-    need = max(3.0, min_plane_fraction * float(np.median(population)))
+    n_ref = float(np.median(population)) if plane_population is None else plane_population
+    need = max(3.0, min_plane_fraction * n_ref)
     full = np.nonzero(population >= need)[0]
     if full.size == 0:
         raise ValueError("no particle plane holds enough particles to be the rod's top "
@@ -309,7 +314,9 @@ def measure_taylor_rod(
     face = float(h.min()) - 0.5 * dx
     hr = h - face  # heights above the impact face
     order = np.argsort(hr, kind="stable")
-    top = _top_plane_height(hr[order], dx, float(min_plane_fraction))
+    # one plane of the undeformed rod: N dx / L0 particles (see the definition of L_f)
+    plane_population = None if l0 is None else x.shape[0] * dx / float(l0)
+    top = _top_plane_height(hr[order], dx, float(min_plane_fraction), plane_population)
     final_length = top + 0.5 * dx
 
     # profile: bins of one spacing from the impact face

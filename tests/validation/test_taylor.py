@@ -189,6 +189,25 @@ def test_stray_particles_do_not_set_the_measures():
     assert 0 < grow < 0.1 * (r_stray - R0) / MM
 
 
+def test_a_thin_tail_on_a_wide_sheet_is_measured_to_its_top():
+    """A rod flattened into a sheet holding most of its particles, with its rear part still
+    standing on it (the strength-only 6061-T6 rods at 580 m/s): L_f is the tail's top. The
+    reference population is one plane of the undeformed rod, N dx / L0, not the median slab,
+    which lies in the sheet (there ten times the tail's plane)."""
+    dx = 0.5e-3
+    n_sheet, n_tail = 4, 40                      # planes
+    sheet = cartesian_rod(4 * R0, n_sheet * dx, dx, quarter=True)
+    tail = cartesian_rod(R0, n_tail * dx, dx, quarter=True)
+    tail[:, 2] += n_sheet * dx
+    plane = len(cartesian_rod(R0, dx, dx, quarter=True))
+    rod = np.vstack([sheet, tail])
+    assert len(sheet) / n_sheet > 10 * plane and len(sheet) > len(tail)
+    l0 = len(rod) * dx / plane                    # the undeformed rod of the same particles
+    m = measure_taylor_rod(rod, dx, l0=l0)
+    assert m.final_length_mm == pytest.approx((n_sheet + n_tail) * dx / MM, abs=1e-9)
+    assert m.mushroom_diameter_mm / 2 == pytest.approx(4 * R0 / MM, abs=0.5 * dx / MM)
+
+
 def test_mask_and_estimated_spacing():
     dx, length = 0.5e-3, 10e-3
     rod = mushroom(cartesian_rod(R0, length, dx), 0.5, 2e-3)
