@@ -19,6 +19,14 @@ the outermost particle centres. Hence the ``+ dx/2`` in every measure below (the
 
 Definitions
 -----------
+Main piece
+    The rod's largest connected piece (:func:`solver.fragments.largest_fragment`): particles
+    joined by chains of links shorter than the kernel's reach, 2 h
+    (:data:`MAIN_PIECE_LINK_SPACINGS` spacings at the default h = 1.3 dx), so that particles
+    that still interact are one piece, also where a mushroom's rim has spread them apart. The
+    experiments measure the recovered rod, so debris thrown off a fractured foot does not count.
+    Every measure below is of the main piece; ``main_piece_fraction`` says how much of the rod
+    it holds (1 for a rod in one piece).
 Impact face
     ``h_face = min(h) - dx/2``: the lowest particle centre less half a spacing. For a rod resting
     on the anvil this is the anvil (``face_offset_mm`` reports ``h_face``, which is ~0 then;
@@ -29,12 +37,12 @@ Final length L_f
     the set of particles within half a spacing of the highest particle whose slab of +-dx/2
     holds at least ``max(3, min_plane_fraction * n_ref)`` particles; its height is the median
     height of those particles. ``n_ref`` is the population of one lattice plane of the
-    undeformed rod, ``N dx / L0`` (N its particles), when ``l0`` is given; without it, the
-    median slab population over all particles, which a mushroom holding most of the rod
-    inflates: a rod flattened to a wide sheet with a thin tail standing on it would be read as
-    the sheet alone. A few stray particles above the rod do not count, and a slightly uneven top
-    plane gives its median. For a lattice of planes at (k + 1/2) dx over the face, L_f is
-    exactly the lattice's length n dx.
+    undeformed rod, ``N dx / L0`` (N the rod's particles, debris included), when ``l0`` is
+    given; without it, the median slab population over all particles, which a mushroom holding
+    most of the rod inflates: a rod flattened to a wide sheet with a thin tail standing on it
+    would be read as the sheet alone. A few stray particles above the rod do not count, and a
+    slightly uneven top plane gives its median. For a lattice of planes at (k + 1/2) dx over the
+    face, L_f is exactly the lattice's length n dx.
 Profile
     Bins of one spacing in height from the impact face, ``[h_face + k dx, h_face + (k+1) dx)``.
     In each bin the outline radius (below) of its particles, at the mean height of the particles
@@ -93,11 +101,17 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from solver.fragments import largest_fragment
+from solver.sph.kernels import SUPPORT
+from solver.sph.parameters import SPHParameters
+
 #: sector arc at the outermost radius, in particle spacings: at least two lattice columns of the
 #: outline fall into each sector, so that no sector is empty or defined by an inner particle
 SECTOR_ARC_SPACINGS = 2.0
 #: the layer radius (a quantile of its particles' radii) at which that arc is measured
 SECTOR_RADIUS_QUANTILE = 0.9
+#: the main piece's link in spacings: the kernel's reach, SUPPORT h, at the default h / dx
+MAIN_PIECE_LINK_SPACINGS = SUPPORT * SPHParameters.h_factor
 #: a top plane must hold at least this fraction of one plane of the undeformed rod
 MIN_PLANE_FRACTION = 0.1
 #: mean plastic strain of a profile bin at and above which the bin counts as deformed (for the
@@ -140,7 +154,9 @@ class TaylorMeasures:
     quarter : bool
         Whether the particles were measured as a quarter model.
     n_particles : int
-        Particles measured.
+        Particles measured (those of the main piece).
+    main_piece_fraction : float
+        The main piece's share of the rod's particles.
     """
 
     final_length_mm: float
@@ -157,6 +173,7 @@ class TaylorMeasures:
     face_offset_mm: float
     quarter: bool
     n_particles: int
+    main_piece_fraction: float = 1.0
 
     def to_dict(self) -> dict:
         """The measures as plain Python values (lists for the profile), JSON-ready but NaN."""
@@ -234,6 +251,8 @@ def measure_taylor_rod(
     centre: tuple[float, float] = (0.0, 0.0),
     quarter: bool | None = None,
     min_plane_fraction: float = MIN_PLANE_FRACTION,
+    main_piece: bool = True,
+    link: float | None = None,
 ) -> TaylorMeasures:
     """Final length, mushroom diameter, W and profile of a rod on an anvil.
 
@@ -264,6 +283,12 @@ def measure_taylor_rod(
         default: True when every particle lies in it.
     min_plane_fraction : float
         See the module's definition of L_f.
+    main_piece : bool
+        Measure the rod's largest connected piece (default; the module's definitions); False
+        measures every particle given.
+    link : float, optional
+        The main piece's link length (m); default :data:`MAIN_PIECE_LINK_SPACINGS` spacings
+        (pass the run's SUPPORT h where h / dx is not the default).
 
     Returns
     -------
@@ -300,6 +325,14 @@ def measure_taylor_rod(
         raise ValueError(f"spacing must be a finite length > 0 m, got {spacing!r}")
     if l0 is not None and not (math.isfinite(l0) and l0 > 0):
         raise ValueError(f"l0 must be a finite length > 0 m, got {l0!r}")
+    n_rod = x.shape[0]
+    if main_piece:
+        reach = MAIN_PIECE_LINK_SPACINGS * dx if link is None else float(link)
+        if not (math.isfinite(reach) and reach > 0):
+            raise ValueError(f"link must be a finite length > 0 m, got {link!r}")
+        keep = largest_fragment(x, np.ones(n_rod), reach)
+        x = x[keep]
+        eps = None if eps is None else eps[keep]
     others = [i for i in (0, 1, 2) if i != axis]
     u = x[:, others[0]] - float(centre[0])
     v = x[:, others[1]] - float(centre[1])
@@ -315,7 +348,7 @@ def measure_taylor_rod(
     hr = h - face  # heights above the impact face
     order = np.argsort(hr, kind="stable")
     # one plane of the undeformed rod: N dx / L0 particles (see the definition of L_f)
-    plane_population = None if l0 is None else x.shape[0] * dx / float(l0)
+    plane_population = None if l0 is None else n_rod * dx / float(l0)
     top = _top_plane_height(hr[order], dx, float(min_plane_fraction), plane_population)
     final_length = top + 0.5 * dx
 
@@ -368,4 +401,5 @@ def measure_taylor_rod(
         face_offset_mm=face * _MM,
         quarter=bool(quarter),
         n_particles=int(x.shape[0]),
+        main_piece_fraction=x.shape[0] / n_rod,
     )

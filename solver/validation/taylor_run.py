@@ -274,6 +274,7 @@ def run_taylor(case: Case, *, progress: bool = False, on_snapshot=None, on_step=
     from solver.geometry import PROJECTILE
     from solver.materials import get_material
     from solver.run import CaseRun
+    from solver.sph.kernels import SUPPORT
     from solver.validation.taylor import measure_taylor_rod
 
     if not case.target.is_anvil:
@@ -289,7 +290,8 @@ def run_taylor(case: Case, *, progress: bool = False, on_snapshot=None, on_step=
     p = run.particles
     rod = p.body == PROJECTILE
     measures = measure_taylor_rod(p.x, case.resolution.spacing, l0=case.projectile.length,
-                                  mask=rod, plastic_strain=p.eps_p, quarter=case.run.quarter)
+                                  mask=rod, plastic_strain=p.eps_p, quarter=case.run.quarter,
+                                  link=SUPPORT * case.resolution.h)
     return TaylorResult(case, summary, measures, matching_shot(case), run.stop_reason,
                         float(get_material(case.projectile.material).density),
                         int(np.count_nonzero(p.damage[rod] >= 1.0)))

@@ -175,6 +175,7 @@ def test_a_rod_that_bounced_off_is_measured_from_its_face():
 
 
 def test_stray_particles_do_not_set_the_measures():
+    """Particles apart from the rod are not of its main piece: no measure moves."""
     dx, length = 0.25e-3, 10e-3
     rod = cartesian_rod(R0, length, dx)
     ref = measure_taylor_rod(rod, dx, l0=length)
@@ -182,11 +183,38 @@ def test_stray_particles_do_not_set_the_measures():
     strays = np.array([[0.1e-3, 0.1e-3, length + 3e-3],  # far above the top
                        [r_stray, 0.0, dx / 2]])          # far out on the anvil
     m = measure_taylor_rod(np.vstack([rod, strays]), dx, l0=length)
-    assert m.final_length_mm == pytest.approx(ref.final_length_mm, abs=1e-9)
-    # the outermost-particle diameter follows the stray; the outline moves by one sector's share
-    assert m.mushroom_diameter_max_mm == pytest.approx(2 * (r_stray + dx / 2) / MM, rel=1e-9)
-    grow = m.mushroom_diameter_mm / 2 - ref.mushroom_diameter_mm / 2
+    for name in ("final_length_mm", "mushroom_diameter_mm", "mushroom_diameter_max_mm", "w_mm"):
+        assert getattr(m, name) == pytest.approx(getattr(ref, name), abs=1e-12), name
+    assert m.n_particles == len(rod)
+    assert m.main_piece_fraction == pytest.approx(len(rod) / (len(rod) + 2))
+    # measured whole, the outermost-particle diameter follows the stray on the anvil, the
+    # equal-area outline by one sector's share only, and L_f ignores the lone one above
+    whole = measure_taylor_rod(np.vstack([rod, strays]), dx, l0=length, main_piece=False)
+    assert whole.mushroom_diameter_max_mm == pytest.approx(2 * (r_stray + dx / 2) / MM,
+                                                           rel=1e-9)
+    grow = whole.mushroom_diameter_mm / 2 - ref.mushroom_diameter_mm / 2
     assert 0 < grow < 0.1 * (r_stray - R0) / MM
+    assert whole.final_length_mm == pytest.approx(ref.final_length_mm, abs=1e-9)
+
+
+def test_debris_above_a_fractured_rod_is_not_its_top():
+    """A fractured foot throws debris out and up (the 6061-T6 rods at 478-603 m/s with
+    failure): clusters of a few particles per plane far out, above the rod's top. Of the
+    whole particle set they hold planes of more than a tenth of the rod's cross-section, so
+    they would be read as the top; the main piece is the rod."""
+    dx, length = 0.5e-3, 8e-3
+    rod = cartesian_rod(R0, length, dx, quarter=True)
+    plane = len(cartesian_rod(R0, dx, dx, quarter=True))
+    ring = np.linspace(0.1, 1.4, 8)                     # 8 debris particles per plane
+    debris = np.vstack([np.column_stack([40e-3 * np.cos(ring), 40e-3 * np.sin(ring),
+                                         np.full(8, length + (k + 0.5) * dx)])
+                        for k in range(4)])             # 4 planes above the top
+    assert 8 > 0.1 * plane
+    l0 = (len(rod) + len(debris)) * dx / plane
+    m = measure_taylor_rod(np.vstack([rod, debris]), dx, l0=l0)
+    assert m.final_length_mm == pytest.approx(length / MM, abs=1e-9)
+    whole = measure_taylor_rod(np.vstack([rod, debris]), dx, l0=l0, main_piece=False)
+    assert whole.final_length_mm == pytest.approx((length + 4 * dx) / MM, abs=1e-9)
 
 
 def test_a_thin_tail_on_a_wide_sheet_is_measured_to_its_top():
