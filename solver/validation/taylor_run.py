@@ -227,6 +227,7 @@ class TaylorResult:
             "energy_error": s.energy_error,
             "particles": s.particles,
             "failed_particles": self.failed_particles,
+            "main_piece_fraction": m.main_piece_fraction,
             "steps": s.steps,
             "wall_s": s.wall_s,
             "end_time_us": s.end_time_us,
