@@ -63,20 +63,22 @@ def taylor_row(experiment: Experiment, record: dict | None) -> str:
     cells = [f"`{e.name}`", f"{m['v0']:g}", f"{m['l0_mm']:g}", _f(e.spacing_mm, ".3g")]
     if record is None or record.get("error"):
         why = "not run" if record is None else f"failed: {record['error']}"
-        return "| " + " | ".join(cells + [why] + [""] * 11) + " |"
+        return "| " + " | ".join(cells + [why] + [""] * 12) + " |"
     for c in scoring.taylor_comparisons(e, result):
         cells += [_f(c.measured), _f(c.computed), _pct(c.diff_pct)]
         if c.quantity != "w":
             cells.append(_met(c.meets))
-    cells += [str(result.get("status", "-")), str(result.get("particles", "-")), _wall(result)]
+    piece = result.get("main_piece_fraction")
+    cells += [str(result.get("status", "-")), "-" if piece is None else f"{100 * piece:.0f} %",
+              str(result.get("particles", "-")), _wall(result)]
     return "| " + " | ".join(cells) + " |"
 
 
 TAYLOR_HEADER = ("| experiment | V0 (m/s) | L0 (mm) | dx (mm) | L_f measured | L_f | diff | "
                  f"within {GOALS_PCT['lf']:g} % | D_m measured | D_m | diff | "
-                 f"within {GOALS_PCT['dm']:g} % | W measured | W | diff | status | particles | "
-                 "wall (s) |\n|---|---:|---:|---:|---:|---:|---:|---|---:|---:|---:|---|---:|---:|"
-                 "---:|---|---:|---:|")
+                 f"within {GOALS_PCT['dm']:g} % | W measured | W | diff | status | main piece | "
+                 "particles | wall (s) |\n|---|---:|---:|---:|---:|---:|---:|---|---:|---:|---:|"
+                 "---|---:|---:|---:|---|---:|---:|---:|")
 
 
 def taylor_table(pairs) -> str:
@@ -299,7 +301,10 @@ def write_report(pairs, path: str | Path, *, command: str, settings, sph_paramet
                   f"Material `{material}` (the library's set of the same lot; its density, not "
                   "the shots'), a flat-ended rod onto the rigid push wall, run until at rest or "
                   "rebounding (`python -m solver taylor`). Lengths and diameters in mm; `-`: not "
-                  "reported or not computed.",
+                  "reported or not computed. The measures are those of the rod's main piece, its "
+                  "largest connected piece (`main piece`: its share of the rod's particles), as "
+                  "the experiments measure the recovered rod: debris thrown off a fractured foot "
+                  "does not count (`solver/validation/taylor.py`).",
                   *(["", TAYLOR_SERIES_NOTES[key]] if key in TAYLOR_SERIES_NOTES else []),
                   "", taylor_table(series), "",
                   *fig(f"lf-{key}", f"Lf/L0 against V0, {title}")]

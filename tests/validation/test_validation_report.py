@@ -63,7 +63,12 @@ def test_taylor_row_difference_and_missed_goal():
     assert cells[4:8] == ["22.48", "23.60", "+5.0 %", "**no**"]   # 100 (23.6 - 22.479) / 22.479
     assert cells[8:12] == ["11.10", "11.40", "+2.7 %", "yes"]     # 100 (11.4 - 11.1) / 11.1
     assert cells[12:15] == ["8.32", "8.00", "-3.8 %"]             # W: no goal column
-    assert cells[-3:] == ["stopped", "1234", "57"]
+    assert cells[-4:] == ["stopped", "-", "1234", "57"]               # no main piece: "-"
+    piece = {"result": {**record["result"], "main_piece_fraction": 0.314}, "error": None}
+    cells = [c.strip() for c in report.taylor_row(e, piece).strip("|").split("|")]
+    assert cells[-4:] == ["stopped", "31 %", "1234", "57"]
+    header = report.TAYLOR_HEADER.splitlines()
+    assert len(cells) == header[0].count("|") - 1 == header[1].count("|") - 1
     misses = report.missed_goals([(e, record)], study=[])
     assert len(misses) == 1 and "L_f +5.0 % (goal 3 %)" in misses[0]
     assert "shortens less than in the experiment" in misses[0]
