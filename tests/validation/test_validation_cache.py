@@ -40,29 +40,24 @@ def test_key_follows_parameters_materials_and_code():
     assert cache.case_inputs(base)["sph"]["alpha"] == 1.0
 
 
-def _entries():
-    return cache.CODE_FILES + tuple(f for files in cache.KIND_CODE_FILES.values() for f in files)
+def _fake_source(root):
+    """One small module for each entry of the fingerprint (a folder's as its core.py)."""
+    for entry in cache.CODE_FILES + tuple(f for files in cache.KIND_CODE_FILES.values()
+                                          for f in files):
+        path = root / (entry if entry.endswith(".py") else f"{entry}/core.py")
+        path.parent.mkdir(parents=True, exist_ok=True)
+        path.write_text("x = 1\n")
 
 
 def test_code_fingerprint_reads_the_physics_source(tmp_path):
-    for entry in _entries():
-        path = tmp_path / entry
-        if entry.endswith(".py"):
-            path.parent.mkdir(parents=True, exist_ok=True)
-            path.write_text("x = 1\n")
-        else:
-            path.mkdir(parents=True, exist_ok=True)
-            (path / "core.py").write_text("y = 2\n")
+    _fake_source(tmp_path)
     before = cache.code_fingerprint(tmp_path)
     (tmp_path / "sph" / "core.py").write_text("y = 3\n")
     assert cache.code_fingerprint(tmp_path) != before
 
 
 def test_code_fingerprint_ignores_docstrings_comments_and_layout(tmp_path):
-    for entry in _entries():
-        path = tmp_path / (entry if entry.endswith(".py") else f"{entry}/core.py")
-        path.parent.mkdir(parents=True, exist_ok=True)
-        path.write_text("x = 1\n")
+    _fake_source(tmp_path)
     core = tmp_path / "sph" / "core.py"
     core.write_text('"""Module doc."""\n\ndef f(a):\n    """Doc."""\n    return a * 2\n')
     before = cache.code_fingerprint(tmp_path)
@@ -73,10 +68,7 @@ def test_code_fingerprint_ignores_docstrings_comments_and_layout(tmp_path):
 
 
 def test_a_kinds_measures_change_only_that_kinds_key(tmp_path):
-    for entry in _entries():
-        path = tmp_path / (entry if entry.endswith(".py") else f"{entry}/core.py")
-        path.parent.mkdir(parents=True, exist_ok=True)
-        path.write_text("x = 1\n")
+    _fake_source(tmp_path)
     before = {k: cache.code_fingerprint(tmp_path, kind=k) for k in ("taylor", "ballistic-limit")}
     everything = cache.code_fingerprint(tmp_path)
     (tmp_path / "validation" / "taylor.py").write_text("x = 2\n")      # the rod's measures
