@@ -110,17 +110,18 @@ def _worker_cmd(args, n: int) -> list[str]:
         ([] if args.plate_mm is None else ["--plate-mm", str(args.plate_mm)])
 
 
-def _result(proc, what: str) -> dict:
-    if proc.returncode != 0:
-        sys.exit(f"{what} failed:\n{proc.stderr[-3000:]}")
-    return json.loads(proc.stdout.strip().splitlines()[-1])
+def _result(returncode: int, stdout: str, stderr: str, what: str) -> dict:
+    """A worker's JSON line, or exit with its error."""
+    if returncode != 0:
+        sys.exit(f"{what} failed:\n{stderr[-3000:]}")
+    return json.loads(stdout.strip().splitlines()[-1])
 
 
 def run_ranks(args, n: int, env: dict) -> dict:
     """One timed run on ``n`` ranks."""
-    cmd = _worker_cmd(args, n)
-    return _result(subprocess.run(cmd, capture_output=True, text=True, env=env, cwd=ROOT),
-                   f"N = {n}")
+    proc = subprocess.run(_worker_cmd(args, n), capture_output=True, text=True, env=env,
+                          cwd=ROOT)
+    return _result(proc.returncode, proc.stdout, proc.stderr, f"N = {n}")
 
 
 def run_two_serial(args, env: dict) -> list[dict]:
@@ -130,9 +131,8 @@ def run_two_serial(args, env: dict) -> list[dict]:
                               env=env, cwd=ROOT) for _ in range(2)]
     out = []
     for proc in procs:
-        stdout, stderr = proc.communicate()
-        proc.stdout, proc.stderr = stdout, stderr
-        out.append(_result(proc, "a concurrent 1-rank run"))
+        stdout, stderr = proc.communicate()  # waits: the return code is known after it
+        out.append(_result(proc.returncode, stdout, stderr, "a concurrent 1-rank run"))
     return out
 
 

@@ -23,12 +23,9 @@ def keys_of(suite, code: str | None = None) -> dict[str, str]:
     ``code`` is the code fingerprint for all of them; default each kind's own
     (:func:`cache.code_fingerprint` with ``kind``).
     """
-    codes: dict[str, str] = {}
-    for e in suite:
-        if code is None and e.kind not in codes:
-            codes[e.kind] = cache.code_fingerprint(kind=e.kind)
-    return {e.name: cache.experiment_key(e.argv, execute.build_case(e),
-                                         code if code is not None else codes[e.kind])
+    codes = {kind: code if code is not None else cache.code_fingerprint(kind=kind)
+             for kind in {e.kind for e in suite}}
+    return {e.name: cache.experiment_key(e.argv, execute.build_case(e), codes[e.kind])
             for e in suite}
 
 
