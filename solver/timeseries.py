@@ -16,9 +16,47 @@ positions, masses and momenta are gathered (every rank finds the same fragment).
 from __future__ import annotations
 
 import numpy as np
+from numba import njit
 
-from solver import fragments, results
+from solver import fragments, results, tensors
 from solver.geometry import MAT_BACKING, PROJECTILE
+
+_von_mises = njit(cache=True)(tensors.von_mises)
+
+
+@njit(cache=True)
+def _body_rows(x, m, v, body, which):
+    """(n, 5) rows x, y, z, m, m v_z of the particles of body ``which``, in row order."""
+    n = 0
+    for i in range(body.shape[0]):
+        if body[i] == which:
+            n += 1
+    out = np.empty((n, 5))
+    k = 0
+    for i in range(body.shape[0]):
+        if body[i] == which:
+            out[k, 0], out[k, 1], out[k, 2] = x[i, 0], x[i, 1], x[i, 2]
+            out[k, 3] = m[i]
+            out[k, 4] = m[i] * v[i, 2]
+            k += 1
+    return out
+
+
+@njit(cache=True)
+def _largest_von_mises(S, mat, slot):
+    """The largest :func:`solver.tensors.von_mises` of the rows of material ``slot``.
+
+    numpy's max without copying the rows out: 0 for none, NaN if one is NaN.
+    """
+    best = 0.0
+    for i in range(S.shape[0]):
+        if mat[i] == slot:
+            vm = _von_mises(S[i, 0], S[i, 1], S[i, 2], S[i, 3], S[i, 4], S[i, 5])
+            if vm > best or vm != vm:
+                best = vm
+                if vm != vm:
+                    break
+    return best
 
 
 class GlobalTracker:
@@ -59,13 +97,10 @@ class GlobalTracker:
     def row(self, solver, p, dt: float) -> dict:
         """Record (and return) the row of the current state (collective)."""
         domain = solver.domain
-        proj = p.body == PROJECTILE
-        rows = np.column_stack([p.x[proj], p.m[proj], p.m[proj] * p.v[proj, 2]])
+        rows = _body_rows(p.x, p.m, p.v, p.body, PROJECTILE)
         rows = domain.allgather(rows.ravel()).reshape(-1, 5)
         main = rows[fragments.largest_fragment(rows[:, :3], rows[:, 3], self.link)]
-        backing = p.mat == self.backing_slot
-        vm_local = float(results.von_mises(p.S[backing]).max()) if backing.any() else 0.0
-        vm = domain.global_max(vm_local)
+        vm = domain.global_max(_largest_von_mises(p.S, p.mat, self.backing_slot))
         nose, tail = results.nose_and_tail(main[:, 2], self.half_plane)
         energy = solver.energy_budget(p)
         self.peak_vm_backing = max(self.peak_vm_backing, vm)

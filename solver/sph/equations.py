@@ -577,13 +577,13 @@ def contact_slots(pairs, body):
     return slot
 
 
-@njit(cache=True)
+@njit(cache=True, parallel=True)
 def strain_rate_and_spin(L):
     """Strain rate D = (L + L^T)/2 as (N, 6) and spin W = (L - L^T)/2 as (N, 3) [1/s]."""
     n = L.shape[0]
     D = np.empty((n, 6))
     W = np.empty((n, 3))
-    for i in range(n):
+    for i in prange(n):
         D[i, 0] = L[i, 0, 0]
         D[i, 1] = L[i, 1, 1]
         D[i, 2] = L[i, 2, 2]
@@ -596,7 +596,7 @@ def strain_rate_and_spin(L):
     return D, W
 
 
-@njit(cache=True)
+@njit(cache=True, parallel=True)
 def continuity_rate(rho, L):
     """Density rate d rho_i/dt = -rho_i tr(L_i) = sum_j m_j v_ij . grad_i W_ij [kg/m^3/s].
 
@@ -604,7 +604,7 @@ def continuity_rate(rho, L):
     """
     n = L.shape[0]
     out = np.empty(n)
-    for i in range(n):
+    for i in prange(n):
         out[i] = -rho[i] * (L[i, 0, 0] + L[i, 1, 1] + L[i, 2, 2])
     return out
 
@@ -657,33 +657,34 @@ def balsara_factor(L, c, h, eps):
     return f
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, parallel=True, error_model="numpy")
 def smallest_signal_time(h, c, v, div_v, visc_coefficient):
     """min_i h_i / (c_i + |v_i| + k h_i max(0, -div v_i)) [s], ``k = visc_coefficient``.
 
     The CFL limit's particle time before the Courant number (:meth:`Solver.stable_dt` says
-    where ``k`` comes from); one pass, the same arithmetic as the numpy expression.
+    where ``k`` comes from); one pass, the same arithmetic as the numpy expression (a minimum
+    does not depend on the order it is taken in, so neither on the thread count).
     """
     best = np.inf
-    for i in range(h.shape[0]):
+    for i in prange(h.shape[0]):
         speed = math.sqrt(v[i, 0] ** 2 + v[i, 1] ** 2 + v[i, 2] ** 2)
         compress = -div_v[i] if -div_v[i] > 0.0 else 0.0
-        t = h[i] / (c[i] + speed + visc_coefficient * h[i] * compress)
-        if t < best:
-            best = t
+        best = min(best, h[i] / (c[i] + speed + visc_coefficient * h[i] * compress))
     return best
 
 
 # ---------------------------------------------------------------------------------------------
 # stress
 # ---------------------------------------------------------------------------------------------
-@njit(cache=True)
+@njit(cache=True, parallel=True)
 def total_stress(pressure, S):
     """Cauchy stress sigma = -p I + S as (N, 6) [Pa]."""
-    sigma = S.copy()
-    for i in range(S.shape[0]):
+    sigma = np.empty_like(S)
+    for i in prange(S.shape[0]):
         for a in range(3):
-            sigma[i, a] -= pressure[i]
+            sigma[i, a] = S[i, a] - pressure[i]
+        for a in range(3, 6):
+            sigma[i, a] = S[i, a]
     return sigma
 
 
@@ -1139,12 +1140,12 @@ def _stress_over_rho2(sigma, rho):
     return A
 
 
-@njit(cache=True)
+@njit(cache=True, parallel=True)
 def stress_power(sigma, D, rho):
     """Specific stress power sigma : D / rho [W/kg] (the shear terms count twice)."""
     n = D.shape[0]
     out = np.empty(n)
-    for i in range(n):
+    for i in prange(n):
         out[i] = double_dot(sigma[i, 0], sigma[i, 1], sigma[i, 2], sigma[i, 3], sigma[i, 4],
                             sigma[i, 5], D[i, 0], D[i, 1], D[i, 2], D[i, 3], D[i, 4],
                             D[i, 5]) / rho[i]

@@ -53,7 +53,7 @@ import numpy as np
 from solver.materials import slots
 from solver.materials.state import Deformation, MaterialResponse, MaterialState
 
-from . import contact, energy, equations, wall
+from . import contact, energy, equations, pointwise, wall
 from .boundaries import GHOST_FIELDS, apply_fixed
 from .domain import SingleDomain
 from .kernels import SUPPORT, kernel_id
@@ -539,12 +539,11 @@ class Solver:
         sigma_n, rho_mid, plastic = self._advance_material(p, kin, dt)
         self._update_viscosity(p, kin)
         self._drift(p, 0.5 * dt)
-        v_end = p.v + 0.5 * dt * p.accel
-        apply_fixed(p.fixed, v_end)
+        v_end = pointwise.kicked(p.v, p.accel, 0.5 * dt, p.fixed)
         forces = self.force_rates(p, v=v_end)
         self._advance_energy(p, kin, forces, sigma_n, rho_mid, plastic, dt)
         p.accel = forces.accel
-        apply_fixed(p.fixed, p.accel)
+        pointwise.zero_fixed(p.accel, p.fixed)
         self._kick(p, 0.5 * dt)
         self.steps += 1
         self.time += dt
@@ -553,13 +552,12 @@ class Solver:
 
     def _kick(self, p: Particles, dt: float) -> None:
         t0 = time.perf_counter()
-        p.v += dt * p.accel
-        apply_fixed(p.fixed, p.v)
+        pointwise.kick(p.v, p.accel, dt, p.fixed)
         self.timings["integration"] += time.perf_counter() - t0
 
     def _drift(self, p: Particles, dt: float) -> None:
         t0 = time.perf_counter()
-        p.x += dt * p.v  # fixed particles have v = 0
+        pointwise.drift(p.x, p.v, dt)  # fixed particles have v = 0
         self.timings["integration"] += time.perf_counter() - t0
 
     def _advance_material(self, p: Particles, kin: KinematicRates, dt: float):
@@ -570,10 +568,8 @@ class Solver:
         """
         t0 = time.perf_counter()
         sigma_n = equations.total_stress(p.pressure, p.S)
-        rho_mid = p.rho + 0.5 * dt * kin.rho_dot
-        e_pred = p.e + dt * equations.stress_power(sigma_n, kin.D, rho_mid)
-        p.rho += dt * kin.rho_dot
-        p.div_v = kin.L[:, 0, 0] + kin.L[:, 1, 1] + kin.L[:, 2, 2]
+        rho_mid, e_pred, p.div_v = pointwise.advance_density(p.rho, kin.rho_dot, p.e, sigma_n,
+                                                             kin.D, kin.L, dt)
         self.timings["integration"] += time.perf_counter() - t0
         t0 = time.perf_counter()
         plastic = np.zeros(len(p))

@@ -66,3 +66,23 @@ def test_intact_particles_left_at_the_entry_face_are_not_the_main_body():
     assert row["z_tail"] < -20e-3
     intact_tail = np.quantile(p.x[p.damage < 1.0, 2], 0.99)
     assert intact_tail > 0.0  # what the damage-based choice reported
+
+
+def test_row_helpers_are_numpy_masks_and_maxima():
+    # the tracker's one-pass helpers against the numpy selections they replace
+    from solver import results
+    from solver.timeseries import _body_rows, _largest_von_mises
+
+    rng = np.random.default_rng(3)
+    n = 2000
+    x, v, m = rng.standard_normal((n, 3)), 100 * rng.standard_normal((n, 3)), rng.random(n)
+    body = rng.integers(0, 2, n).astype(np.int32)
+    mat = rng.integers(0, 3, n).astype(np.int32)
+    S = 1e8 * rng.standard_normal((n, 6))
+    sel = body == PROJECTILE
+    want = np.column_stack([x[sel], m[sel], m[sel] * v[sel, 2]])
+    assert np.array_equal(_body_rows(x, m, v, body, PROJECTILE), want)
+    assert _largest_von_mises(S, mat, 2) == results.von_mises(S[mat == 2]).max()
+    assert _largest_von_mises(S, mat, 7) == 0.0            # no such material: 0, as before
+    S[np.flatnonzero(mat == 2)[5], 3] = np.nan
+    assert np.isnan(_largest_von_mises(S, mat, 2))         # numpy's max keeps a NaN
