@@ -103,27 +103,55 @@ def row_bytes(a: np.ndarray) -> int:
     return a.dtype.itemsize * int(np.prod(a.shape[1:], dtype=np.int64))
 
 
-def pack_rows(arrays: list[np.ndarray], index: np.ndarray) -> np.ndarray:
-    """Rows ``index`` of several arrays side by side in one ``uint8[len(index), bytes]`` buffer.
+def _segments(counts, n: int) -> np.ndarray:
+    """Row offsets of the per-rank segments [0, c0, c0 + c1, ...]; one segment without counts."""
+    if counts is None:
+        return np.array([0, n], dtype=np.int64)
+    bounds = np.concatenate([[0], np.cumsum(np.asarray(counts, dtype=np.int64))])
+    if bounds[-1] != n:
+        raise ValueError(f"the counts add up to {bounds[-1]} rows, not {n}")
+    return bounds
 
-    One message then carries every field of a particle (fewer, larger messages).
+
+def pack_rows(arrays: list[np.ndarray], index: np.ndarray, counts=None) -> np.ndarray:
+    """Rows ``index`` of several arrays in one ``uint8[len(index), bytes per row]`` buffer.
+
+    One message then carries every field of a particle (fewer, larger messages). ``counts``
+    (rows per destination rank, in the order of ``index``) cuts the rows into segments; within
+    each segment the buffer holds one field's rows after the other's (field-major), so each
+    field is one ``np.take`` straight into the buffer and one contiguous copy out of it
+    (for 3,540 ghost rows of 321 bytes, packing took 1.7 ms against 2.4, unpacking 0.22
+    against 0.84, with the fields interleaved row by row before; docs/performance.md).
+    Segment r still takes ``counts[r]`` rows' worth of bytes at
+    the same place, which is all :func:`alltoallv_rows` reads of the shape.
     """
+    index = np.asarray(index, dtype=np.int64)
     widths = [row_bytes(a) for a in arrays]
     buf = np.empty((len(index), sum(widths)), dtype=np.uint8)
-    col = 0
-    for a, w in zip(arrays, widths, strict=True):
-        rows = np.take(a, index, axis=0).reshape(len(index), w // a.dtype.itemsize)
-        buf[:, col:col + w] = rows.view(np.uint8).reshape(len(index), w)
-        col += w
+    flat = buf.reshape(-1)
+    bounds = _segments(counts, len(index))
+    off = 0
+    for lo, hi in zip(bounds[:-1], bounds[1:], strict=True):
+        for a, w in zip(arrays, widths, strict=True):
+            size = (hi - lo) * w
+            if size:
+                view = flat[off:off + size].view(a.dtype).reshape(hi - lo, *a.shape[1:])
+                np.take(a, index[lo:hi], axis=0, out=view)
+            off += size
     return buf
 
 
-def unpack_rows(buf: np.ndarray, outs: list[np.ndarray]) -> None:
-    """Inverse of :func:`pack_rows`: copy the byte columns of ``buf`` into ``outs`` (in place)."""
-    col = 0
-    for out in outs:
-        w = row_bytes(out)
-        if not out.flags.c_contiguous:
-            raise ValueError("unpack_rows needs C-contiguous output arrays")
-        out.reshape(-1).view(np.uint8).reshape(len(buf), w)[:] = buf[:, col:col + w]
-        col += w
+def unpack_rows(buf: np.ndarray, outs: list[np.ndarray], counts=None) -> None:
+    """Inverse of :func:`pack_rows` with the same ``counts``: fill ``outs`` (in place)."""
+    flat = buf.reshape(-1)
+    bounds = _segments(counts, len(buf))
+    off = 0
+    for lo, hi in zip(bounds[:-1], bounds[1:], strict=True):
+        for out in outs:
+            if not out.flags.c_contiguous:
+                raise ValueError("unpack_rows needs C-contiguous output arrays")
+            w = row_bytes(out)
+            size = (hi - lo) * w
+            if size:
+                out.reshape(-1).view(np.uint8)[lo * w:hi * w] = flat[off:off + size]
+            off += size

@@ -82,10 +82,10 @@ class Halo:
 
     def _exchange(self, owned: list[np.ndarray], ghosts: list[np.ndarray]) -> None:
         """One ``Alltoallv``: the send-list rows of every array packed side by side."""
-        send = pack_rows(owned, self.send_index)
+        send = pack_rows(owned, self.send_index, self.send_counts)
         recv = self._recv_buffer(send.shape[1])
         alltoallv_rows(self.comm, send, self.send_counts, recv, self.recv_counts)
-        unpack_rows(recv, ghosts)
+        unpack_rows(recv, ghosts, self.recv_counts)
 
     def _recv_buffer(self, width):
         buf = self._buffers.get(width)

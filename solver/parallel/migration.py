@@ -59,7 +59,7 @@ def exchange_by_destination(fields: dict[str, np.ndarray], dest: np.ndarray,
     for name, a in zip(names, arrays, strict=True):
         if a.shape[0] != len(dest):
             raise ValueError(f"field {name!r} has {a.shape[0]} rows for {len(dest)} particles")
-    send = pack_rows(arrays, order)  # every field of a particle in one row: one message
+    send = pack_rows(arrays, order, send_counts)  # every field of a particle: one message
     recv = np.empty((n_new, send.shape[1]), dtype=np.uint8)
     alltoallv_rows(comm, send, send_counts, recv, recv_counts)
     out = {}
@@ -67,7 +67,7 @@ def exchange_by_destination(fields: dict[str, np.ndarray], dest: np.ndarray,
         result = np.empty((len(keep) + n_new, *a.shape[1:]), dtype=a.dtype)
         np.take(a, keep, axis=0, out=result[: len(keep)])
         out[name] = result
-    unpack_rows(recv, [out[name][len(keep):] for name in names])
+    unpack_rows(recv, [out[name][len(keep):] for name in names], recv_counts)
     return out
 
 

@@ -100,3 +100,30 @@ def test_threads_per_rank_never_oversubscribe():
     for cores, ranks in itertools.product(range(1, 33), range(1, 33)):
         t = threads_for(cores, ranks)
         assert t >= 1 and (ranks * t <= cores or t == 1)
+
+
+def test_packed_rows_travel_segment_by_segment():
+    # pack_rows / unpack_rows with per-rank segments: each segment occupies counts[r] rows'
+    # worth of bytes where Alltoallv sends it, and unpacks to exactly its own rows
+    from solver.parallel.comm import pack_rows, row_bytes, unpack_rows
+
+    rng = np.random.default_rng(5)
+    n = 50
+    arrays = [rng.standard_normal((n, 3)), rng.integers(-9, 9, n).astype(np.int32),
+              rng.random(n) < 0.5, rng.standard_normal((n, 6)), rng.standard_normal(n)]
+    index = rng.choice(n, 17, replace=False)
+    counts = np.array([5, 0, 12])
+    buf = pack_rows(arrays, index, counts)
+    width = sum(row_bytes(a) for a in arrays)
+    assert buf.shape == (17, width)
+    outs = [np.empty((17, *a.shape[1:]), a.dtype) for a in arrays]
+    unpack_rows(buf, outs, counts)
+    for out, a in zip(outs, arrays, strict=True):
+        assert np.array_equal(out, a[index])
+    # the last segment alone: its bytes are rows 5..17 of the buffer, as one rank receives them
+    tail = [np.empty((12, *a.shape[1:]), a.dtype) for a in arrays]
+    unpack_rows(buf[5:], tail, counts[2:])
+    for out, a in zip(tail, arrays, strict=True):
+        assert np.array_equal(out, a[index[5:]])
+    with pytest.raises(ValueError, match="add up to 16 rows, not 17"):
+        pack_rows(arrays, index, [5, 11])
