@@ -473,9 +473,17 @@ def kinematics(pairs, f, kid, nchunk=1, slot=None, cracks=False, spans=None, mom
                 l6 += mj * p[6]
                 l7 += mj * p[7]
                 l8 += mj * p[8]
-                if j < n_owned:
-                    for a in range(9):
-                        buf[o + j, a] += m[i] * p[a]
+                if j < n_owned:  # written out: the loop over the tuple cost 5 % of this loop
+                    mi, bj = m[i], o + j
+                    buf[bj, 0] += mi * p[0]
+                    buf[bj, 1] += mi * p[1]
+                    buf[bj, 2] += mi * p[2]
+                    buf[bj, 3] += mi * p[3]
+                    buf[bj, 4] += mi * p[4]
+                    buf[bj, 5] += mi * p[5]
+                    buf[bj, 6] += mi * p[6]
+                    buf[bj, 7] += mi * p[7]
+                    buf[bj, 8] += mi * p[8]
             buf[o + i, 0] += l0
             buf[o + i, 1] += l1
             buf[o + i, 2] += l2
