@@ -15,6 +15,7 @@ CPU time includes the time spent waiting for messages).
     python benchmarks/bench_scaling.py --ranks 1 2 4 --steps 20
     python benchmarks/bench_scaling.py --quarter --spacing-mm 0.6   # the paper-resolution case
     python benchmarks/bench_scaling.py --rounds 4   # interleaved, with the machine's ceiling
+    python benchmarks/bench_scaling.py --ranks 2 --waits   # where the 2-rank step waits
 """
 
 from __future__ import annotations
@@ -31,9 +32,43 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[1]
 
 
+def _time_waits(solver, domain, waits: dict, on: list) -> None:
+    """Time, per sync point of a step, how long this rank waits for the others.
+
+    A barrier goes before each collective of the step (the rebuild vote, the three halo
+    exchanges, the time step's minimum), and the time spent in it, while ``on[0]``, is added to
+    ``waits[point]``: the wait that the collective would have had, without its transfer.
+    """
+    stage = [""]
+
+    def staged(fn, point):
+        def wrapper(*args, **kwargs):
+            stage[0] = point
+            return fn(*args, **kwargs)
+        return wrapper
+
+    for method, point in (("kinematic_rates", "kinematic halo"), ("force_rates", "force halo"),
+                          ("_colour_contact", "contact-load halo")):
+        setattr(solver, method, staged(getattr(solver, method), point))
+
+    def waited(fn, point=None):
+        def wrapper(*args, **kwargs):
+            if on[0]:
+                t0 = time.perf_counter()
+                domain.comm.Barrier()
+                key = point or stage[0]
+                waits[key] = waits.get(key, 0.0) + time.perf_counter() - t0
+            return fn(*args, **kwargs)
+        return wrapper
+
+    domain.needs_rebuild = waited(domain.needs_rebuild, "rebuild vote")
+    domain.global_min = waited(domain.global_min, "time step minimum")
+    domain.halo_rows = waited(domain.halo_rows)
+
+
 def worker(spacing_mm: float, warm: int, steps: int, quarter: bool = False,
-           plate_mm: float | None = None) -> None:
-    """One rank of a timed run; rank 0 prints one JSON line."""
+           plate_mm: float | None = None, waits: bool = False) -> None:
+    """One rank of a timed run; rank 0 prints one JSON line (with ``waits``, the waits)."""
     import numba
     import numpy as np
     from mpi4py import MPI
@@ -65,6 +100,9 @@ def worker(spacing_mm: float, warm: int, steps: int, quarter: bool = False,
         return wrapper
 
     domain.halo_rows, domain.select_halo = timed(domain.halo_rows), timed(domain.select_halo)
+    wait_times, timing = {}, [False]
+    if waits and comm.Get_size() > 1:
+        _time_waits(solver, domain, wait_times, timing)
     t0 = time.perf_counter()
     solver.initialise(p, ids)
     for _ in range(warm):
@@ -75,11 +113,13 @@ def worker(spacing_mm: float, warm: int, steps: int, quarter: bool = False,
     rebuilds0 = solver.rebuilds
     solver.timings = dict.fromkeys(solver.timings, 0.0)
     cpu0 = time.process_time()
+    timing[0] = True
     t0 = time.perf_counter()
     for _ in range(steps):
         solver.step(p, solver.stable_dt(p))
     comm.Barrier()
     wall = time.perf_counter() - t0
+    timing[0] = False
     cpu = time.process_time() - cpu0
     n_total = int(allreduce(comm, np.array([len(p)]), "sum")[0])
     halo = getattr(domain, "halo", None)
@@ -88,6 +128,7 @@ def worker(spacing_mm: float, warm: int, steps: int, quarter: bool = False,
     ghost_share = comm.gather(ghost_time[0] / wall, root=0)
     phases = comm.gather({k: round(v / wall, 3) for k, v in solver.timings.items()}, root=0)
     cpu_share = comm.gather(round(cpu / wall, 3), root=0)
+    wait_ms = comm.gather({k: round(v / steps * 1e3, 2) for k, v in wait_times.items()}, root=0)
     if comm.Get_rank() == 0:
         print(json.dumps({
             "ranks": comm.Get_size(), "particles": n_total, "steps": steps, "wall_s": wall,
@@ -95,6 +136,7 @@ def worker(spacing_mm: float, warm: int, steps: int, quarter: bool = False,
             "owned": owned, "ghosts": ghosts, "ghost_share": ghost_share,
             "rebuilds": solver.rebuilds - rebuilds0, "sim_time_us": solver.time * 1e6,
             "phases": phases, "cpu_share": cpu_share,
+            **({"waits_ms_per_step": wait_ms} if waits else {}),
         }))
 
 
@@ -107,7 +149,8 @@ def _worker_cmd(args, n: int) -> list[str]:
     return [str(mpirun), "-n", str(n), sys.executable, __file__, "--worker",
             "--spacing-mm", str(args.spacing_mm), "--warm", str(args.warm),
             "--steps", str(args.steps)] + (["--quarter"] if args.quarter else []) + \
-        ([] if args.plate_mm is None else ["--plate-mm", str(args.plate_mm)])
+        ([] if args.plate_mm is None else ["--plate-mm", str(args.plate_mm)]) + \
+        (["--waits"] if args.waits and n > 1 else [])
 
 
 def _result(returncode: int, stdout: str, stderr: str, what: str) -> dict:
@@ -145,6 +188,9 @@ def print_run(n: int, r: dict) -> None:
     print(f"       per rank: share of the wall time by phase {r['phases']}; CPU time / wall "
           f"time {r['cpu_share']} (below 1: the rank waited for a core or a message)",
           flush=True)
+    if "waits_ms_per_step" in r:
+        print(f"       per rank: ms per step waiting for the other ranks at each sync point "
+              f"{r['waits_ms_per_step']}", flush=True)
 
 
 def ceiling_rounds(args, env: dict) -> None:
@@ -187,10 +233,13 @@ def main() -> None:
     ap.add_argument("--rounds", type=int, default=0,
                     help="instead of --ranks: this many interleaved rounds of 1 rank, two "
                          "1-rank runs at once (the machine's ceiling) and 2 ranks")
+    ap.add_argument("--waits", action="store_true",
+                    help="time the waits for the other ranks at each sync point of a step (a "
+                         "barrier before each collective: for finding them, not for speed)")
     ap.add_argument("--worker", action="store_true", help=argparse.SUPPRESS)
     args = ap.parse_args()
     if args.worker:
-        worker(args.spacing_mm, args.warm, args.steps, args.quarter, args.plate_mm)
+        worker(args.spacing_mm, args.warm, args.steps, args.quarter, args.plate_mm, args.waits)
         return
     env = dict(os.environ, NUMBA_NUM_THREADS="1", PYTHONPATH=str(ROOT),
                OMP_WAIT_POLICY="passive")
