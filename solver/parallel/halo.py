@@ -4,8 +4,9 @@
 needs (every particle closer than ``support`` to that rank's box, so a particle near a corner
 goes to several ranks, and a thin box gets ghosts from beyond its face neighbours). The resulting
 :class:`Halo` keeps those send lists; :meth:`Halo.exchange` then refreshes chosen ghost fields
-as often as the kernels need them: one ``Alltoallv`` carries all the named fields (packed side
-by side per particle) and no bookkeeping is redone.
+as often as the kernels need them: one ``Alltoallv`` carries all the named fields (packed per
+destination rank, field after field: :func:`~solver.parallel.comm.pack_rows`) and no
+bookkeeping is redone.
 
 Array convention for the kernels: ``n_local`` owned particles first, then ``n_ghost`` ghosts.
 """
