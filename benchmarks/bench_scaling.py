@@ -241,6 +241,9 @@ def main() -> None:
     if args.worker:
         worker(args.spacing_mm, args.warm, args.steps, args.quarter, args.plate_mm, args.waits)
         return
+    if args.waits and args.rounds:
+        ap.error("--waits adds barriers to the 2-rank runs: it finds the waits, and the "
+                 "speed-up of --rounds would not be the solver's")
     env = dict(os.environ, NUMBA_NUM_THREADS="1", PYTHONPATH=str(ROOT),
                OMP_WAIT_POLICY="passive")
     print(f"load before: {uptime()}")
