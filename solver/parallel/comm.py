@@ -122,8 +122,8 @@ def pack_rows(arrays: list[np.ndarray], index: np.ndarray, counts=None) -> np.nd
     field is one ``np.take`` straight into the buffer and one contiguous copy out of it
     (for 3,540 ghost rows of 321 bytes, packing took 1.7 ms against 2.4, unpacking 0.22
     against 0.84, with the fields interleaved row by row before; docs/performance.md).
-    Segment r still takes ``counts[r]`` rows' worth of bytes at
-    the same place, which is all :func:`alltoallv_rows` reads of the shape.
+    Segment r still takes ``counts[r]`` rows' worth of bytes at the same place, which is all
+    :func:`alltoallv_rows` reads of the shape.
     """
     index = np.asarray(index, dtype=np.int64)
     widths = [row_bytes(a) for a in arrays]
