@@ -32,12 +32,13 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[1]
 
 
-def _time_waits(solver, domain, waits: dict, on: list) -> None:
-    """Time, per sync point of a step, how long this rank waits for the others.
+def _time_waits(solver, domain, marks: list, on: list) -> None:
+    """Record, at each sync point of a step, when this rank arrived and when all had.
 
-    A barrier goes before each collective of the step (the rebuild vote, the three halo
-    exchanges, the time step's minimum), and the time spent in it, while ``on[0]``, is added to
-    ``waits[point]``: the wait that the collective would have had, without its transfer.
+    A barrier goes before each collective of the step (the time step's minimum, the rebuild
+    vote, the three halo exchanges, a rebuild's), and while ``on[0]`` each appends (point,
+    arrival, departure) to ``marks``: the departure minus the arrival is the wait that the
+    collective would have had, without its transfer (:func:`_waits`).
     """
     stage = [""]
 
@@ -48,7 +49,7 @@ def _time_waits(solver, domain, waits: dict, on: list) -> None:
         return wrapper
 
     for method, point in (("kinematic_rates", "kinematic halo"), ("force_rates", "force halo"),
-                          ("_colour_contact", "contact-load halo")):
+                          ("_colour_contact", "contact-load halo"), ("_build", "rebuild halo")):
         setattr(solver, method, staged(getattr(solver, method), point))
 
     def waited(fn, point=None):
@@ -56,14 +57,44 @@ def _time_waits(solver, domain, waits: dict, on: list) -> None:
             if on[0]:
                 t0 = time.perf_counter()
                 domain.comm.Barrier()
-                key = point or stage[0]
-                waits[key] = waits.get(key, 0.0) + time.perf_counter() - t0
+                marks.append((point or stage[0], t0, time.perf_counter()))
             return fn(*args, **kwargs)
         return wrapper
 
     domain.needs_rebuild = waited(domain.needs_rebuild, "rebuild vote")
     domain.global_min = waited(domain.global_min, "time step minimum")
     domain.halo_rows = waited(domain.halo_rows)
+
+
+def _waits(all_marks: list, steps: int) -> dict:
+    """The ranks' waits from their :func:`_time_waits` marks (the same points on every rank).
+
+    ``per_point``: each rank's ms per step waiting at each point. ``one_sync_per_step``: each
+    rank's ms per step that it would wait if a step had one sync point only (its phases' times
+    summed over the step, against the slowest rank's sum): what is left of the waiting if every
+    exchange inside a step were overlapped with work, however well.
+    """
+    import numpy as np
+
+    points = [m[0] for m in all_marks[0]]
+    if any([m[0] for m in marks] != points for marks in all_marks):
+        raise RuntimeError("the ranks passed different sync points")
+    arrive = np.array([[m[1] for m in marks] for marks in all_marks])
+    leave = np.array([[m[2] for m in marks] for marks in all_marks])
+    per_point = [{} for _ in all_marks]
+    for k, point in enumerate(points):
+        for r in range(len(all_marks)):
+            per_point[r][point] = per_point[r].get(point, 0.0) + leave[r, k] - arrive[r, k]
+    # each phase's time on each rank: from leaving one sync point to arriving at the next
+    phase = arrive[:, 1:] - leave[:, :-1]
+    ends = [k for k in range(1, len(points)) if points[k] == "time step minimum"]
+    one_sync = np.zeros(len(all_marks))
+    for start, end in zip([0, *ends[:-1]], ends, strict=True):  # a step's phases
+        total = phase[:, start:end].sum(axis=1)
+        one_sync += total.max() - total
+    n = max(len(ends), 1)
+    return {"per_point": [{p: round(v / steps * 1e3, 2) for p, v in d.items()} for d in per_point],
+            "one_sync_per_step": [round(v / n * 1e3, 2) for v in one_sync]}
 
 
 def worker(spacing_mm: float, warm: int, steps: int, quarter: bool = False,
@@ -100,9 +131,9 @@ def worker(spacing_mm: float, warm: int, steps: int, quarter: bool = False,
         return wrapper
 
     domain.halo_rows, domain.select_halo = timed(domain.halo_rows), timed(domain.select_halo)
-    wait_times, timing = {}, [False]
+    marks, timing = [], [False]
     if waits and comm.Get_size() > 1:
-        _time_waits(solver, domain, wait_times, timing)
+        _time_waits(solver, domain, marks, timing)
     t0 = time.perf_counter()
     solver.initialise(p, ids)
     for _ in range(warm):
@@ -128,7 +159,7 @@ def worker(spacing_mm: float, warm: int, steps: int, quarter: bool = False,
     ghost_share = comm.gather(ghost_time[0] / wall, root=0)
     phases = comm.gather({k: round(v / wall, 3) for k, v in solver.timings.items()}, root=0)
     cpu_share = comm.gather(round(cpu / wall, 3), root=0)
-    wait_ms = comm.gather({k: round(v / steps * 1e3, 2) for k, v in wait_times.items()}, root=0)
+    all_marks = comm.gather(marks, root=0)
     if comm.Get_rank() == 0:
         print(json.dumps({
             "ranks": comm.Get_size(), "particles": n_total, "steps": steps, "wall_s": wall,
@@ -136,7 +167,7 @@ def worker(spacing_mm: float, warm: int, steps: int, quarter: bool = False,
             "owned": owned, "ghosts": ghosts, "ghost_share": ghost_share,
             "rebuilds": solver.rebuilds - rebuilds0, "sim_time_us": solver.time * 1e6,
             "phases": phases, "cpu_share": cpu_share,
-            **({"waits_ms_per_step": wait_ms} if waits else {}),
+            **({"waits_ms_per_step": _waits(all_marks, steps)} if marks else {}),
         }))
 
 
@@ -189,8 +220,10 @@ def print_run(n: int, r: dict) -> None:
           f"time {r['cpu_share']} (below 1: the rank waited for a core or a message)",
           flush=True)
     if "waits_ms_per_step" in r:
+        w = r["waits_ms_per_step"]
         print(f"       per rank: ms per step waiting for the other ranks at each sync point "
-              f"{r['waits_ms_per_step']}", flush=True)
+              f"{w['per_point']}; with one sync point per step it would be "
+              f"{w['one_sync_per_step']}", flush=True)
 
 
 def ceiling_rounds(args, env: dict) -> None:
