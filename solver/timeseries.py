@@ -18,10 +18,9 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from solver import fragments, results, tensors
+from solver import fragments, results
 from solver.geometry import MAT_BACKING, PROJECTILE
-
-_von_mises = njit(cache=True)(tensors.von_mises)
+from solver.materials.strength import von_mises
 
 
 @njit(cache=True)
@@ -51,7 +50,7 @@ def _largest_von_mises(S, mat, slot):
     best = 0.0
     for i in range(S.shape[0]):
         if mat[i] == slot:
-            vm = _von_mises(S[i, 0], S[i, 1], S[i, 2], S[i, 3], S[i, 4], S[i, 5])
+            vm = von_mises(S[i, 0], S[i, 1], S[i, 2], S[i, 3], S[i, 4], S[i, 5])
             if vm > best or vm != vm:
                 best = vm
                 if vm != vm:

@@ -82,7 +82,7 @@ class Halo:
         return self.n_local + self.n_ghost
 
     def _exchange(self, owned: list[np.ndarray], ghosts: list[np.ndarray]) -> None:
-        """One ``Alltoallv``: the send-list rows of every array packed side by side."""
+        """One ``Alltoallv``: the send-list rows of every array, packed by :func:`pack_rows`."""
         send = pack_rows(owned, self.send_index, self.send_counts)
         recv = self._recv_buffer(send.shape[1])
         alltoallv_rows(self.comm, send, self.send_counts, recv, self.recv_counts)

@@ -34,13 +34,6 @@ GHOST_VECTORS = ("v", "normal", "crack")
 GHOST_TENSORS = ("S", "strain_rate", "correction")
 
 
-def apply_fixed(fixed: np.ndarray, *vectors: np.ndarray) -> None:
-    """Zero the rows of each (N, 3) array (velocity, acceleration) where ``fixed``."""
-    if fixed.any():
-        for vec in vectors:
-            vec[fixed] = 0.0
-
-
 @dataclass(frozen=True)
 class SymmetryPlane:
     """A mirror plane ``x[axis] = position``; the model lies on the side ``side`` (+1 or -1).

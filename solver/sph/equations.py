@@ -99,7 +99,6 @@ from typing import NamedTuple
 import numpy as np
 from numba import get_num_threads, njit, prange
 
-from .energy import double_dot
 from .kernels import SIGMA, kernel_pair, w_shape
 from .pairs import ERODED, NEAR_OPEN, OPEN
 
@@ -339,17 +338,17 @@ def kinematics(pairs, f, kid, nchunk=1, slot=None, cracks=False, spans=None, mom
     """Velocity gradient of the owned rows; colour and its gradients where asked for.
 
     L_ab = dv_a/dx_b = (1/rho_i) sum_j m_j (v_j - v_i)_a (grad_i W_ij)_b [Gray2001] (the plain
-    kernel gradient: the corrected one is :func:`correct_gradient` of it); ``kid`` is the kernel id
-    (:data:`solver.sph.kernels.KERNEL_IDS`). The weight m_j / rho_i, not the volume m_j / rho_j
-    of [Libersky1993], makes the stress power sigma_i : L_i / rho_i (:func:`stress_power`) the
-    work that the pair terms of :func:`momentum_rate` take from the kinetic energy, pair by
-    pair, also where rho_j differs from rho_i (the bonded SiC/Al interface, 3215 against 2703
-    kg/m^3): the volume weight left (rho_i / rho_j - 1) of each such pair's work unbooked
-    (docs/numerics.md, the energy error). Half neighbour list ``pairs``: the pair product
-    P = (v_j - v_i) (x) grad_i W_ij is the same seen from j, so m_j P is added to row i and
-    m_i P to row j, and each row's sum is divided by its density at the end. Pairs that open a
-    crack are left out (module docstring), pairs with an eroded particle are left out of
-    everything.
+    kernel gradient: the corrected one is :func:`correct_gradient` of it); ``kid`` is the kernel
+    id (:data:`solver.sph.kernels.KERNEL_IDS`). The weight m_j / rho_i, not the volume m_j /
+    rho_j of [Libersky1993], makes the stress power sigma_i : L_i / rho_i
+    (:func:`.pointwise.advance_density`) the work that the pair terms of :func:`momentum_rate`
+    take from the kinetic energy, pair by pair, also where rho_j differs from rho_i (the bonded
+    SiC/Al interface, 3215 against 2703 kg/m^3): the volume weight left (rho_i / rho_j - 1) of
+    each such pair's work unbooked (docs/numerics.md, the energy error). Half neighbour list
+    ``pairs``: the pair product P = (v_j - v_i) (x) grad_i W_ij is the same seen from j, so m_j
+    P is added to row i and m_i P to row j, and each row's sum is divided by its density at the
+    end. Pairs that open a crack are left out (module docstring), pairs with an eroded particle
+    are left out of everything.
 
     Over the same pairs of one body, for the owned rows i with ``slot[i] >= 0`` (the particles
     near another body, which the contact needs; ``None``: none), the colour gradient
@@ -1146,15 +1145,3 @@ def _stress_over_rho2(sigma, rho):
         for c in range(6):
             A[i, c] = sigma[i, c] * inv
     return A
-
-
-@njit(cache=True, parallel=True)
-def stress_power(sigma, D, rho):
-    """Specific stress power sigma : D / rho [W/kg] (the shear terms count twice)."""
-    n = D.shape[0]
-    out = np.empty(n)
-    for i in prange(n):
-        out[i] = double_dot(sigma[i, 0], sigma[i, 1], sigma[i, 2], sigma[i, 3], sigma[i, 4],
-                            sigma[i, 5], D[i, 0], D[i, 1], D[i, 2], D[i, 3], D[i, 4],
-                            D[i, 5]) / rho[i]
-    return out

@@ -54,7 +54,7 @@ from solver.materials import slots
 from solver.materials.state import Deformation, MaterialResponse, MaterialState
 
 from . import contact, energy, equations, pointwise, wall
-from .boundaries import GHOST_FIELDS, apply_fixed
+from .boundaries import GHOST_FIELDS
 from .domain import SingleDomain
 from .kernels import SUPPORT, kernel_id
 from .neighbours import build_neighbours, largest_norm, max_displacement
@@ -267,7 +267,8 @@ class Solver:
         forces = self.force_rates(p)
         p.accel = forces.accel
         p.heat_rate = forces.dissipation + forces.contact_heating
-        apply_fixed(p.fixed, p.v, p.accel)
+        pointwise.zero_fixed(p.v, p.fixed)
+        pointwise.zero_fixed(p.accel, p.fixed)
         self._spring = (self.steps, p.x, forces.contact_spring)
 
     def _validate(self, p: Particles) -> None:

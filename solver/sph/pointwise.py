@@ -5,7 +5,7 @@ operation for operation (compiled without fastmath, so no fused multiply-add), s
 are those of numpy to the last bit and do not depend on the thread count. They replace numpy
 expressions that made a temporary per operation and ran on one core: about 3 ms of a 2-thread
 step of the bench case (docs/performance.md). A fixed particle's velocity and acceleration are
-held at zero (:func:`solver.sph.boundaries.apply_fixed` for the arrays outside the step).
+held at zero (:func:`zero_fixed`).
 """
 
 from __future__ import annotations
@@ -58,8 +58,8 @@ def advance_density(rho, rho_dot, e, sigma, D, L, dt):
     """The density over the step, and what the material update reads with it.
 
     rho_mid = rho + dt/2 rho_dot; e_pred = e + dt sigma : D / rho_mid (the energy predicted
-    with the start-of-step stress ``sigma``, the shear terms counted twice as in
-    :func:`solver.sph.equations.stress_power`); then rho += dt rho_dot in place; and div v =
+    with the start-of-step stress ``sigma``, the specific stress power with the shear terms
+    counted twice, :func:`solver.tensors.double_dot`); then rho += dt rho_dot in place; and div v =
     tr L. Returns (rho_mid, e_pred, div_v), each (N,).
     """
     n = rho.shape[0]
